@@ -12,7 +12,7 @@ import pandas as pd
 from acnoise_cli import snapshot
 from acnoise_cli.results import load
 
-TRAIN = ["train", "dt=0.1", "seeds=2", "episodes=60", "checkpoint_every=300"]
+TRAIN = ["train", "dt=0.1", "seeds=2", "episodes=150", "checkpoint_every=300"]
 
 
 def seed_dirs(root):

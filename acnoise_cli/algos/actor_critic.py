@@ -16,7 +16,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..timescale import Setup
-from .mlp import ActorCriticNets, Layout, init_params
+from . import mlp_kernels as kernels
+from .mlp import ActorCriticNets, Layout, f64, init_params
 
 
 class BatchedActorCritic:
@@ -48,6 +49,7 @@ class BatchedActorCritic:
         self._pullback = pullback if action_bound is not None and not self._squash else 0.0
         self._pullback_step = self._pullback * np.where(layout.actor_mask(), setup.actor_lr, 0.0)
         self._obs = self._hidden = self._mean = self._value = self._squash_slope = None
+        self._unit_slope = np.ones((self.n_agents, action_dim))
 
     def act(self, obs: np.ndarray, noise: np.ndarray) -> np.ndarray:
         """Actions g(s) + ξ for every agent: obs (B, obs_dim), noise (B, action_dim)."""
@@ -64,17 +66,15 @@ class BatchedActorCritic:
     def learn(self, action: np.ndarray, reward: np.ndarray, next_obs: np.ndarray,
               terminated: np.ndarray) -> np.ndarray:
         """One update from (s, a, r, s') of the last `act`; returns the TD errors (B,)."""
-        next_value = self.nets.value(next_obs)
-        td = reward + self.setup.gamma * np.where(terminated, 0.0, next_value) - self._value
-        self.trace *= self._decay
-        out_grad = (action - self._mean) * self._inv_var
-        if self._squash:
-            out_grad *= self._squash_slope
-        self.trace += self.nets.gradient(self._obs, self._hidden, out_grad)
-        self.nets.params += td[:, None] * (self._step_size * self.trace)
-        if self._pullback:
-            self.nets.pull_back(self._obs, self._hidden, self._mean, self._bound,
-                                self._pullback_step)
+        td = np.empty(self.n_agents)
+        slope = self._unit_slope if self._squash_slope is None else self._squash_slope
+        bound = self._bound if self._pullback else -1.0
+        kernels.actor_critic_update(
+            self.nets.params, self.trace, self.nets.grad, f64(self._obs), self._hidden,
+            self._mean, self._value, f64(action), f64(reward), f64(next_obs),
+            np.ascontiguousarray(terminated, dtype=np.bool_), self.setup.gamma, self._decay,
+            self._inv_var, slope, self._step_size, bound, self._pullback_step,
+            *self.nets.dims, td)
         return td
 
     def start_episodes(self, mask: np.ndarray) -> None:

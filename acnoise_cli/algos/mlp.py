@@ -1,15 +1,15 @@
-"""B agents' actor and critic MLPs with stacked weights, in numpy.
+"""B agents' actor and critic MLPs with stacked weights; the arithmetic is compiled (numba).
 
-Why numpy and not torch: at these sizes (a few inputs, 40 hidden units, one state per
-agent per step) the cost is per-call overhead, not arithmetic. One torch forward+backward
-costs ~170 µs at batch 1; here all B agents' actors and critics are served by a couple of
-dozen array calls per step (bench/ measures both). Every operation is row-wise, so agent
-k's numbers do not depend on which other agents share the batch.
+Why not torch: at these sizes (a few inputs, 40 hidden units, one state per agent per step)
+the cost is per-call overhead, not arithmetic. One torch forward+backward costs ~130-170 µs
+at batch 1, and a stacked-numpy formulation still needed ~40 array calls (~1 µs each) per
+step; the compiled row loops in `mlp_kernels` serve all B agents in a few µs (bench/
+measures the torch figure). Every operation is row-wise, so agent k's numbers do not depend
+on which other agents share the batch.
 
-Actor g(s) and critic V(s) are separate one-hidden-layer tanh networks, but their hidden
-layers are computed in one matmul: W1 is (in, Ha + Hc), the first Ha columns the actor's.
-All parameters of an agent live in one flat row, so eligibility traces and updates are
-single array operations over every weight at once.
+Actor g(s) and critic V(s) are separate one-hidden-layer tanh networks sharing one input
+matrix W1 (in, Ha + Hc), the first Ha columns the actor's. All parameters of an agent live
+in one flat row, so eligibility traces and updates run over every weight in one loop.
 """
 
 from __future__ import annotations
@@ -17,6 +17,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from . import mlp_kernels as kernels
 
 
 @dataclass(frozen=True)
@@ -68,51 +70,37 @@ class ActorCriticNets:
         self.layout = layout
         self.params = params
         self.grad = np.zeros_like(params)
-        self._p = layout.views(self.params)
-        self._g = layout.views(self.grad)
-        self._g[5][:] = 1.0  # ∂V/∂b2c never changes
+        self.dims = (layout.n_in, layout.n_hidden, layout.n_out)
 
     def forward(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(g (B, out), V (B,), hidden (B, 2H)) at states x (B, in)."""
-        w1, b1, w2a, b2a, w2c, b2c = self._p
-        h = self.layout.n_hidden
-        hidden = np.tanh(np.matmul(x[:, None, :], w1)[:, 0] + b1)
-        mean = np.matmul(hidden[:, None, :h], w2a)[:, 0] + b2a
-        value = np.einsum("bh,bh->b", hidden[:, h:], w2c) + b2c[:, 0]
+        b, (n_in, h, n_out) = x.shape[0], self.dims
+        hidden, mean, value = np.empty((b, 2 * h)), np.empty((b, n_out)), np.empty(b)
+        kernels.forward_rows(self.params, f64(x), *self.dims, hidden, mean, value)
         return mean, value, hidden
 
     def forward_many(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(g (B, N, out), V (B, N), hidden (B, N, 2H)) at N states per agent, x (B, N, in)."""
-        w1, b1, w2a, b2a, w2c, b2c = self._p
-        h = self.layout.n_hidden
-        hidden = np.tanh(np.matmul(x, w1) + b1[:, None, :])
-        mean = np.matmul(hidden[:, :, :h], w2a) + b2a[:, None, :]
-        value = np.matmul(hidden[:, :, h:], w2c[:, :, None])[:, :, 0] + b2c
+        (b, n, _), (n_in, h, n_out) = x.shape, self.dims
+        hidden, mean, value = np.empty((b, n, 2 * h)), np.empty((b, n, n_out)), np.empty((b, n))
+        kernels.forward_many(self.params, f64(x), *self.dims, hidden, mean, value)
         return mean, value, hidden
 
     def value(self, x: np.ndarray) -> np.ndarray:
         """V (B,) at states x (B, in), computing only the critic's hidden units."""
-        w1, b1, _, _, w2c, b2c = self._p
-        h = self.layout.n_hidden
-        hidden = np.tanh(np.matmul(x[:, None, :], w1[:, :, h:])[:, 0] + b1[:, h:])
-        return np.einsum("bh,bh->b", hidden, w2c) + b2c[:, 0]
+        value = np.empty(x.shape[0])
+        kernels.value_rows(self.params, f64(x), *self.dims, value)
+        return value
 
     def gradient(self, x: np.ndarray, hidden: np.ndarray, actor_out_grad: np.ndarray
                  ) -> np.ndarray:
         """Rows of [Σ_j u_j ∂g_j/∂θ, ∂V/∂w] at the forward pass (x, hidden), u = actor_out_grad.
 
         Actor and critic parameters are disjoint, so one flat row holds both gradients.
+        The result is a shared buffer, overwritten by the next call.
         """
-        _, _, w2a, _, w2c, _ = self._p
-        g_w1, g_b1, g_w2a, g_b2a, g_w2c, _ = self._g
-        h = self.layout.n_hidden
-        g_b2a[:] = actor_out_grad
-        np.multiply(hidden[:, :h, None], actor_out_grad[:, None, :], out=g_w2a)
-        g_w2c[:] = hidden[:, h:]
-        np.matmul(w2a, actor_out_grad[:, :, None], out=g_b1[:, :h, None])
-        g_b1[:, h:] = w2c
-        g_b1 *= 1.0 - hidden * hidden
-        np.multiply(x[:, :, None], g_b1[:, None, :], out=g_w1)
+        kernels.gradient_rows(self.params, f64(x), f64(hidden), f64(actor_out_grad),
+                              *self.dims, self.grad)
         return self.grad
 
     def pull_back(self, x: np.ndarray, hidden: np.ndarray, mean: np.ndarray, bound: float,
@@ -121,7 +109,11 @@ class ActorCriticNets:
 
         `step` is per parameter (zero on the critic's), so only the actor moves.
         """
-        if not (np.abs(mean) > bound).any():  # the common case, and cheap (np.clip is not)
-            return
-        excess = np.clip(mean, -bound, bound) - mean
-        self.params += step * self.gradient(x, hidden, excess)
+        u = np.empty(self.layout.n_out)
+        kernels.pull_back_rows(self.params, f64(x), f64(hidden), f64(mean), float(bound),
+                               step, *self.dims, self.grad, u)
+
+
+def f64(a: np.ndarray) -> np.ndarray:
+    """a as a C-contiguous float64 array (the compiled kernels' one signature)."""
+    return np.ascontiguousarray(a, dtype=np.float64)

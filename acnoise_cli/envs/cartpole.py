@@ -72,6 +72,7 @@ import gymnasium as gym
 import numpy as np
 
 from ..seeding import row_generators
+from . import cartpole_kernels as kernels
 
 ENV_ID = "acnoise/CartPoleSwingUp-v0"
 
@@ -125,108 +126,57 @@ def _whole_multiple(name: str, value: float, base_name: str, base: float) -> int
 # ----------------------------------------------------------------------------- physics
 
 
-class CartPolePhysics:
-    """RK4 integration of the cart-pole ODE for n carts at once, with preallocated buffers.
+def physics_constants(friction: bool) -> np.ndarray:
+    """(a, b_a, g_a, mup_a, mu_c, g): the equations' constants divided through by a = m l / M."""
+    a = _POLE_ML / _TOTAL_MASS
+    mu_c = CART_FRICTION if friction else 0.0
+    mu_p = POLE_FRICTION if friction else 0.0
+    return np.array([a, 4.0 * POLE_HALF_LENGTH / 3.0 / a, GRAVITY / a, mu_p / _POLE_ML / a,
+                     mu_c, GRAVITY])
 
-    The arrays are tiny (n ≈ 10), so numpy's per-call overhead, not arithmetic, is the cost:
-    everything is laid out so that a substep is ~100 ufunc calls on preallocated memory and
-    every scalar is a length-n array (array ⊗ array is ~1.5× faster than array ⊗ float).
+
+class CartPolePhysics:
+    """RK4 integration of the cart-pole ODE for n carts at once (compiled: cartpole_kernels).
+
+    `y` (4, n) holds the rows x, θ, ẋ, θ̇.
     """
 
     def __init__(self, n: int, physics_dt: float, friction: bool = True):
         self.n = n
         self.h = physics_dt
         self.friction = bool(friction)
-        # One (6, n) buffer per RK4 stage, rows x, θ, ẋ, θ̇, ẍ, θ̈: rows 0–3 are the stage's
-        # state, rows 2–5 its derivative, so neither needs copying.  Stage 0 holds the state.
-        self._buf = np.zeros((4, 6, n))
-        self.y = self._buf[0, :4]
-        self._y_flat = self.y.reshape(-1)
-        self._stage_y = [b[:4] for b in self._buf]
-        self._stage_k = [b[2:] for b in self._buf]
-        self._rows = [(b[1], b[2], b[3], b[4], b[5]) for b in self._buf]
-        # The RK4 weights h/6·(1, 2, 2, 1) applied to all four derivatives in one matrix call.
-        self._k_all = self._buf[:, 2:, :].reshape(4, 4 * n)
-        self._weights = physics_dt / 6.0 * np.array([1.0, 2.0, 2.0, 1.0])
-        self._incr = np.empty(4 * n)
-        self._half_h = np.full((4, n), 0.5 * physics_dt)
-        self._full_h = np.full((4, n), physics_dt)
-        self._consts = self._make_consts(n, self.friction)
-        self._inv_ml = np.full(n, 1.0 / _POLE_ML)
-
-    @staticmethod
-    def _make_consts(n: int, friction: bool) -> tuple[np.ndarray, ...]:
-        """Length-n constant arrays of the equations, divided through by a = m l / M."""
-        a = _POLE_ML / _TOTAL_MASS
-        mu_c = CART_FRICTION if friction else 0.0
-        mu_p = POLE_FRICTION if friction else 0.0
-        values = (
-            a,
-            4.0 * POLE_HALF_LENGTH / 3.0 / a,  # (4/3) l / a
-            GRAVITY / a,
-            mu_p / _POLE_ML / a,
-            mu_c,
-            GRAVITY,
-        )
-        return tuple(np.full(n, v) for v in values)
-
-    def _accelerations(self, rows: tuple[np.ndarray, ...], f: np.ndarray) -> None:
-        """Write (ẍ, θ̈) of one stage into its rows 4–5; f = F/(m l), shape (n,)."""
-        th, xd, thd, xdd, thdd = rows
-        a, b_a, g_a, mup_a, mu_c, g = self._consts
-        s = np.sin(th)
-        c = np.cos(th)
-        msg = np.sign(xd)
-        msg *= mu_c  # μc sgn ẋ: Coulomb friction, zero for a cart at rest
-        p = msg * c
-        p += s  # sinθ + μc sgn ẋ cosθ
-        q = msg * s
-        np.subtract(c, q, out=q)  # cosθ − μc sgn ẋ sinθ
-        t = thd * thd
-        t *= p
-        t += f  # [F + m l θ̇² p] / (m l)
-        num = g_a * p
-        num -= c * t
-        num -= mup_a * thd
-        den = c * q
-        np.subtract(b_a, den, out=den)
-        np.divide(num, den, out=thdd)
-        q *= thdd
-        np.subtract(t, q, out=t)
-        t *= a
-        msg *= g
-        np.subtract(t, msg, out=xdd)
-
-    def _rk4_substep(self, f: np.ndarray) -> None:
-        """Advance the state by one physics step h with f = F/(m l) held."""
-        rows, ys, ks = self._rows, self._stage_y, self._stage_k
-        self._accelerations(rows[0], f)
-        for i, h in ((1, self._half_h), (2, self._half_h), (3, self._full_h)):
-            np.multiply(ks[i - 1], h, out=ys[i])
-            ys[i] += self.y
-            self._accelerations(rows[i], f)
-        np.dot(self._weights, self._k_all, out=self._incr)
-        self._y_flat += self._incr
+        self.y = np.zeros((4, n))
+        self._k = physics_constants(self.friction)
 
     def advance(self, force: np.ndarray, n_sub: int) -> np.ndarray:
         """Run n_sub substeps with force (n,) [N] held; return max |x| over substep ends (n,)."""
-        f = force * self._inv_ml
-        x = self.y[0]
-        x_max = None
-        for _ in range(n_sub - 1):
-            self._rk4_substep(f)
-            # The track is checked after every substep so that when a crash is noticed does
-            # not depend on dt, only on physics_dt.
-            x_max = np.abs(x) if x_max is None else np.maximum(x_max, np.abs(x), out=x_max)
-        self._rk4_substep(f)
-        return np.abs(x) if x_max is None else np.maximum(x_max, np.abs(x), out=x_max)
+        x_max = np.empty(self.n)
+        kernels.advance(self.y, np.asarray(force, dtype=np.float64) / _POLE_ML, n_sub,
+                        self.h, self._k, x_max)
+        return x_max
+
+    def step(self, force: np.ndarray, n_sub: int, track_limit: float, penalty: float,
+             reward_factor: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Clip force (n,) in place to ±FORCE_LIMIT, hold it n_sub substeps: obs, reward, term."""
+        obs, reward = np.empty((self.n, OBS_DIM)), np.empty(self.n)
+        terminated = np.empty(self.n, dtype=np.bool_)
+        kernels.control_step(self.y, force, FORCE_LIMIT, 1.0 / _POLE_ML, n_sub, self.h,
+                             self._k, track_limit, penalty, reward_factor, obs, reward,
+                             terminated)
+        return obs, reward, terminated
+
+    def observe(self) -> np.ndarray:
+        """Fresh observations (n, 5) [x, ẋ, sin θ, cos θ, θ̇] of the current state."""
+        obs = np.empty((self.n, OBS_DIM))
+        kernels.observe(self.y, obs)
+        return obs
 
     def accelerations(self, state: np.ndarray, force: np.ndarray) -> np.ndarray:
         """(ẍ, θ̈) (n, 2) at states (n, 4) [x, ẋ, θ, θ̇] under forces (n,) — for checks."""
-        scratch = self._buf[3]  # stage 3 is rewritten before every use, so it is free here
-        scratch[:4] = np.asarray(state, dtype=np.float64)[:, [0, 2, 1, 3]].T
-        self._accelerations(self._rows[3], np.asarray(force, dtype=np.float64) / _POLE_ML)
-        return scratch[4:].T.copy()
+        y = np.ascontiguousarray(np.asarray(state, dtype=np.float64)[:, [0, 2, 1, 3]].T)
+        out = np.empty((2, y.shape[1]))
+        kernels.accelerations(y, np.asarray(force, dtype=np.float64) / _POLE_ML, self._k, out)
+        return out.T.copy()
 
     def energy(self) -> np.ndarray:
         """Total mechanical energy (n,) [J]; potential zero at pivot height."""
@@ -241,7 +191,7 @@ class CartPolePhysics:
 
 
 class CartPoleSwingUpBatch:
-    """n_envs independent Cart-Pole Swing-Ups stepped together (numpy-vectorised).
+    """n_envs independent Cart-Pole Swing-Ups stepped together (one compiled call per step).
 
     step() does not reset: an env that is done keeps its final observation and state until
     the caller passes it to reset(mask); stepping it anyway just continues the simulation.
@@ -282,13 +232,7 @@ class CartPoleSwingUpBatch:
         self.applied_force = np.zeros(n_envs)
         self.physics = CartPolePhysics(n_envs, self.physics_dt, friction)
         self.steps = np.zeros(n_envs, dtype=np.int64)  # control steps since each env's reset
-        # Per-env constant arrays: numpy combines array with array faster than with a float.
-        self._lo, self._hi = np.full(n_envs, -FORCE_LIMIT), np.full(n_envs, FORCE_LIMIT)
-        self._factor = np.full(n_envs, self.reward_factor)
-        self._penalty = np.full(n_envs, TERMINAL_PENALTY)
-        self._track = np.full(n_envs, TRACK_LIMIT)
         self._limit = np.full(n_envs, self.max_steps)
-        self._obs_t = np.empty((OBS_DIM, n_envs))  # observation built row-wise, then transposed
 
     @property
     def state(self) -> np.ndarray:
@@ -321,15 +265,7 @@ class CartPoleSwingUpBatch:
             x, xd, dth, thd = self.rngs[k].uniform(-INIT_NOISE, INIT_NOISE, size=4)
             y[:, k] = (x, math.pi + dth, xd, thd)
             self.steps[k] = 0
-        return self._observe()
-
-    def _observe(self) -> np.ndarray:
-        """Fresh observation array (n_envs, 5); leaves cos θ in self._obs_t[3]."""
-        o, y = self._obs_t, self.physics.y
-        o[0], o[1], o[4] = y[0], y[2], y[3]
-        np.sin(y[1], out=o[2])
-        np.cos(y[1], out=o[3])
-        return o.T.copy()
+        return self.physics.observe()
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Apply forces (n_envs, 1) or (n_envs,) [N] for dt; return obs, reward, term, trunc.
@@ -344,12 +280,11 @@ class CartPoleSwingUpBatch:
                 f"actions shape {force.shape} is invalid; expected ({self.n_envs}, 1) "
                 f"or ({self.n_envs},)"
             )
-        force = np.minimum(np.maximum(force.reshape(self.n_envs), self._lo), self._hi)
+        # A fresh copy: the compiled step clips it in place, and it is kept as applied_force.
+        force = np.array(force.reshape(self.n_envs), dtype=np.float64)
+        obs, reward, terminated = self.physics.step(force, self.n_substeps, TRACK_LIMIT,
+                                                    TERMINAL_PENALTY, self.reward_factor)
         self.applied_force = force  # what the actuator delivered (for load metrics)
-        x_max = self.physics.advance(force, self.n_substeps)
-        obs = self._observe()
-        terminated = x_max > self._track
-        reward = np.where(terminated, self._penalty, self._factor * self._obs_t[3])
         self.steps += 1
         # A crash takes precedence: for booleans, a > b is a and not b.
         truncated = np.greater(self.steps >= self._limit, terminated)
