@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -19,8 +19,8 @@ from . import snapshot
 from .algos import make_agent
 from .config import Effective, budget_episodes, effective_setup, noise_spec, seed_list
 from .envs import make_batch_env
+from .episode_stats import EpisodeStats
 from .errors import UserError
-from .metrics import actuator_load, episode_metrics
 from .noise import make_noise
 from .results import SeedRun, check_writable, config_dir, config_lock, new_meta
 
@@ -41,51 +41,6 @@ def resolved_config(cfg: DictConfig, eff: Effective, episodes: int) -> DictConfi
     out = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))  # plain, not struct
     out.effective, out.effective_sources = values, dict(eff.sources)
     return out
-
-
-@dataclass
-class _EpisodeStats:
-    """Per-agent accumulators of the episode in progress, with its actions for the metrics."""
-
-    n: int
-    action_dim: int
-    max_steps: int
-    force_limit: float | np.ndarray
-    ret: np.ndarray = field(init=False)
-    length: np.ndarray = field(init=False)
-    actions: np.ndarray = field(init=False)
-    finished: np.ndarray = field(init=False)
-    env_steps: np.ndarray = field(init=False)
-
-    def __post_init__(self):
-        self.ret = np.zeros(self.n)
-        self.length, self.env_steps = np.zeros(self.n, int), np.zeros(self.n, int)
-        self.finished = np.zeros(self.n, int)
-        self.actions = np.zeros((self.n, self.max_steps, self.action_dim))
-        self.forces = np.zeros((self.n, self.max_steps, self.action_dim))
-        self._rows = np.arange(self.n)
-
-    def add(self, action: np.ndarray, force: np.ndarray, reward: np.ndarray) -> None:
-        # An agent that goes on stepping past its budget wraps around: it is no longer logged.
-        slot = self.length % self.max_steps
-        self.actions[self._rows, slot] = action
-        self.forces[self._rows, slot] = force.reshape(self.n, self.action_dim)
-        self.ret += reward
-        self.length += 1
-        self.env_steps += 1
-
-    def pop(self, k: int, terminated: bool, dt: float) -> dict:
-        """Agent k's finished episode as a log row, and a clean slate for its next one."""
-        self.finished[k] += 1
-        length = min(int(self.length[k]), self.max_steps)
-        row = {"episode": int(self.finished[k]), "env_steps": int(self.env_steps[k]),
-               "sim_time_s": float(self.env_steps[k] * dt), "return": float(self.ret[k]),
-               "length": length, "terminated": bool(terminated),
-               **episode_metrics(self.actions[k, :length], dt),
-               **actuator_load(self.forces[k, :length], self.force_limit)}
-        self.ret[k] = 0.0
-        self.length[k] = 0
-        return row
 
 
 @dataclass
@@ -126,7 +81,7 @@ class BatchTrainer:
         self.agent = make_agent(cfg.algo.name, self.env.obs_dim, self.env.action_dim,
                                 eff.setup, agent_rngs, action_bound=self.env.action_limit,
                                 **options)
-        self.stats = _EpisodeStats(len(seeds), self.env.action_dim, self.env.max_steps,
+        self.stats = EpisodeStats(len(seeds), self.env.action_dim, self.env.max_steps,
                                    self.env.force_limit)
         self.loop = SimpleNamespace(
             steps=0, returns=[[] for _ in seeds], status=["running"] * len(seeds),

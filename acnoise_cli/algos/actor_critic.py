@@ -71,7 +71,7 @@ class BatchedActorCritic:
         bound = self._bound if self._pullback else -1.0
         kernels.actor_critic_update(
             self.nets.params, self.trace, self.nets.grad, f64(self._obs), self._hidden,
-            self._mean, self._value, f64(action), f64(reward), f64(next_obs),
+            self._mean, self._value, f64(action), f64(reward), self.nets.value(next_obs),
             np.ascontiguousarray(terminated, dtype=np.bool_), self.setup.gamma, self._decay,
             self._inv_var, slope, self._step_size, bound, self._pullback_step,
             *self.nets.dims, td)

@@ -74,23 +74,30 @@ class ActorCriticNets:
 
     def forward(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(g (B, out), V (B,), hidden (B, 2H)) at states x (B, in)."""
-        b, (n_in, h, n_out) = x.shape[0], self.dims
-        hidden, mean, value = np.empty((b, 2 * h)), np.empty((b, n_out)), np.empty(b)
-        kernels.forward_rows(self.params, f64(x), *self.dims, hidden, mean, value)
-        return mean, value, hidden
+        mean, value, hidden = self.forward_many(x[:, None, :])
+        return mean[:, 0], value[:, 0], hidden[:, 0]
 
     def forward_many(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(g (B, N, out), V (B, N), hidden (B, N, 2H)) at N states per agent, x (B, N, in)."""
-        (b, n, _), (n_in, h, n_out) = x.shape, self.dims
-        hidden, mean, value = np.empty((b, n, 2 * h)), np.empty((b, n, n_out)), np.empty((b, n))
-        kernels.forward_many(self.params, f64(x), *self.dims, hidden, mean, value)
+        (b, n, _), (_, h, n_out) = x.shape, self.dims
+        hidden = self._hidden_units(x, 0, 2 * h)
+        mean, value = np.empty((b, n, n_out)), np.empty((b, n))
+        kernels.heads_rows(self.params, hidden, *self.dims, mean, value)
         return mean, value, hidden
 
     def value(self, x: np.ndarray) -> np.ndarray:
         """V (B,) at states x (B, in), computing only the critic's hidden units."""
-        value = np.empty(x.shape[0])
-        kernels.value_rows(self.params, f64(x), *self.dims, value)
-        return value
+        h = self.dims[1]
+        hidden_c = self._hidden_units(x[:, None, :], h, h)
+        value = np.empty((x.shape[0], 1))
+        kernels.critic_head_rows(self.params, hidden_c, *self.dims, value)
+        return value[:, 0]
+
+    def _hidden_units(self, x: np.ndarray, first: int, width: int) -> np.ndarray:
+        """tanh of hidden units first … first + width at states x (B, N, in): (B, N, width)."""
+        out = np.empty((*x.shape[:2], width))
+        kernels.preactivation_rows(self.params, f64(x), *self.dims, first, out)
+        return np.tanh(out, out=out)
 
     def gradient(self, x: np.ndarray, hidden: np.ndarray, actor_out_grad: np.ndarray
                  ) -> np.ndarray:

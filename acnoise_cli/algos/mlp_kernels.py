@@ -12,8 +12,6 @@ actor-critic step for 10 agents costs a few µs.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit
 
@@ -29,38 +27,43 @@ def _offsets(n_in: int, h: int, n_out: int) -> tuple[int, int, int, int, int]:
 
 
 @njit(cache=True)
-def forward_row(p: np.ndarray, x: np.ndarray, n_in: int, h: int, n_out: int,
-                hidden: np.ndarray, mean: np.ndarray) -> float:
-    """hidden (2H,) ← tanh(xᵀW1 + b1), mean (out,) ← g(x); returns V(x)."""
-    o_b1, o_w2a, o_b2a, o_w2c, o_b2c = _offsets(n_in, h, n_out)
+def preactivation_row(p: np.ndarray, x: np.ndarray, n_in: int, h: int, n_out: int,
+                      first: int, out: np.ndarray) -> None:
+    """out ← (xᵀW1 + b1)[first : first + len(out)]: hidden units before their tanh.
+
+    The tanh itself is left to numpy, whose vectorised tanh is ~5× faster than a compiled
+    scalar loop calling libm's (measured: 1.5 µs vs 8.6 µs for 800 units).
+    """
+    o_b1 = _offsets(n_in, h, n_out)[0]
     width = 2 * h
-    for j in range(width):
+    for j in range(first, first + out.shape[0]):
         z = p[o_b1 + j]
         for i in range(n_in):
             z += x[i] * p[i * width + j]
-        hidden[j] = math.tanh(z)
+        out[j - first] = z
+
+
+@njit(cache=True)
+def heads_row(p: np.ndarray, hidden: np.ndarray, n_in: int, h: int, n_out: int,
+              mean: np.ndarray) -> float:
+    """mean (out,) ← g from the hidden units (2H,); returns V."""
+    _, o_w2a, o_b2a, o_w2c, o_b2c = _offsets(n_in, h, n_out)
     for o in range(n_out):
         g = p[o_b2a + o]
         for j in range(h):
             g += hidden[j] * p[o_w2a + j * n_out + o]
         mean[o] = g
-    v = p[o_b2c]
-    for j in range(h):
-        v += hidden[h + j] * p[o_w2c + j]
-    return v
+    return critic_head_row(p, hidden[h:], n_in, h, n_out)
 
 
 @njit(cache=True)
-def value_row(p: np.ndarray, x: np.ndarray, n_in: int, h: int, n_out: int) -> float:
-    """V(x), computing only the critic's hidden units."""
-    o_b1, _, _, o_w2c, o_b2c = _offsets(n_in, h, n_out)
-    width = 2 * h
+def critic_head_row(p: np.ndarray, hidden_c: np.ndarray, n_in: int, h: int, n_out: int
+                    ) -> float:
+    """V from the critic's hidden units (H,)."""
+    o_w2c, o_b2c = _offsets(n_in, h, n_out)[3:]
     v = p[o_b2c]
-    for j in range(h, width):
-        z = p[o_b1 + j]
-        for i in range(n_in):
-            z += x[i] * p[i * width + j]
-        v += math.tanh(z) * p[o_w2c + j - h]
+    for j in range(h):
+        v += hidden_c[j] * p[o_w2c + j]
     return v
 
 
@@ -91,28 +94,30 @@ def gradient_row(p: np.ndarray, x: np.ndarray, hidden: np.ndarray, u: np.ndarray
 
 
 @njit(cache=True)
-def forward_rows(params: np.ndarray, x: np.ndarray, n_in: int, h: int, n_out: int,
-                 hidden: np.ndarray, mean: np.ndarray, value: np.ndarray) -> None:
-    """Row k of x (B, in) through agent k: hidden (B, 2H), mean (B, out), value (B,)."""
-    for k in range(params.shape[0]):
-        value[k] = forward_row(params[k], x[k], n_in, h, n_out, hidden[k], mean[k])
-
-
-@njit(cache=True)
-def forward_many(params: np.ndarray, x: np.ndarray, n_in: int, h: int, n_out: int,
-                 hidden: np.ndarray, mean: np.ndarray, value: np.ndarray) -> None:
-    """x (B, N, in) through agent k's nets for each of its N states."""
+def preactivation_rows(params: np.ndarray, x: np.ndarray, n_in: int, h: int, n_out: int,
+                       first: int, out: np.ndarray) -> None:
+    """out (B, N, width) for states x (B, N, in): agent k's units first … first + width."""
     for k in range(params.shape[0]):
         for t in range(x.shape[1]):
-            value[k, t] = forward_row(params[k], x[k, t], n_in, h, n_out, hidden[k, t],
-                                      mean[k, t])
+            preactivation_row(params[k], x[k, t], n_in, h, n_out, first, out[k, t])
 
 
 @njit(cache=True)
-def value_rows(params: np.ndarray, x: np.ndarray, n_in: int, h: int, n_out: int,
-               value: np.ndarray) -> None:
+def heads_rows(params: np.ndarray, hidden: np.ndarray, n_in: int, h: int, n_out: int,
+               mean: np.ndarray, value: np.ndarray) -> None:
+    """mean (B, N, out) and value (B, N) from hidden (B, N, 2H)."""
     for k in range(params.shape[0]):
-        value[k] = value_row(params[k], x[k], n_in, h, n_out)
+        for t in range(hidden.shape[1]):
+            value[k, t] = heads_row(params[k], hidden[k, t], n_in, h, n_out, mean[k, t])
+
+
+@njit(cache=True)
+def critic_head_rows(params: np.ndarray, hidden_c: np.ndarray, n_in: int, h: int,
+                     n_out: int, value: np.ndarray) -> None:
+    """value (B, N) from the critic's hidden units (B, N, H)."""
+    for k in range(params.shape[0]):
+        for t in range(hidden_c.shape[1]):
+            value[k, t] = critic_head_row(params[k], hidden_c[k, t], n_in, h, n_out)
 
 
 @njit(cache=True)
@@ -150,7 +155,7 @@ def pull_back_rows(params: np.ndarray, x: np.ndarray, hidden: np.ndarray, mean: 
 def actor_critic_update(params: np.ndarray, trace: np.ndarray, grad: np.ndarray,
                         obs: np.ndarray, hidden: np.ndarray, mean: np.ndarray,
                         value: np.ndarray, action: np.ndarray, reward: np.ndarray,
-                        next_obs: np.ndarray, terminated: np.ndarray, gamma: float,
+                        next_value: np.ndarray, terminated: np.ndarray, gamma: float,
                         decay: float, inv_var: float, slope: np.ndarray,
                         step_size: np.ndarray, bound: float, pullback_step: np.ndarray,
                         n_in: int, h: int, n_out: int, td: np.ndarray) -> None:
@@ -162,7 +167,7 @@ def actor_critic_update(params: np.ndarray, trace: np.ndarray, grad: np.ndarray,
     u = np.empty(n_out)
     for k in range(params.shape[0]):
         p, e, g = params[k], trace[k], grad[k]
-        bootstrap = 0.0 if terminated[k] else value_row(p, next_obs[k], n_in, h, n_out)
+        bootstrap = 0.0 if terminated[k] else next_value[k]
         td[k] = reward[k] + gamma * bootstrap - value[k]
         for o in range(n_out):
             u[o] = (action[k, o] - mean[k, o]) * inv_var * slope[k, o]

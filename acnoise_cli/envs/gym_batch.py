@@ -30,6 +30,28 @@ def frame_skip_for(dt: float, timestep: float = MODEL_TIMESTEP) -> int:
     return k
 
 
+def mujoco_snapshot(datas: list, rngs: list[np.random.Generator]
+                    ) -> tuple[dict[str, np.ndarray], dict]:
+    """The simulation state of several MjData, and the envs' generators, as plain values."""
+    arrays = {name: np.stack([getattr(d, name).copy() for d in datas]) for name in _MJ_STATE}
+    arrays["time"] = np.array([d.time for d in datas])
+    return arrays, {"rngs": [g.bit_generator.state for g in rngs]}
+
+
+def mujoco_restore(models: list, datas: list, rngs: list[np.random.Generator],
+                   arrays: dict[str, np.ndarray], plain: dict) -> None:
+    """Undo mujoco_snapshot: write states back into datas (one model each) and generators."""
+    import mujoco
+
+    for k, (model, d) in enumerate(zip(models, datas, strict=True)):
+        for name in _MJ_STATE:
+            getattr(d, name)[...] = arrays[name][k]
+        d.time = float(arrays["time"][k])
+        mujoco.mj_forward(model, d)
+    for gen, state in zip(rngs, plain["rngs"], strict=True):
+        gen.bit_generator.state = state
+
+
 class GymBatch:
     """n gymnasium envs stepped in turn; arrays over envs in and out, no auto-reset."""
 
@@ -58,26 +80,17 @@ class GymBatch:
 
     def snapshot_state(self) -> tuple[dict[str, np.ndarray], dict]:
         """MuJoCo's state lives in C structs, not Python attributes: capture it explicitly."""
-        data = [env.data for env in self.envs]
-        arrays = {name: np.stack([getattr(d, name).copy() for d in data])
-                  for name in _MJ_STATE}
-        arrays |= {"time": np.array([d.time for d in data]), "steps": self.steps.copy(),
-                   "obs": self._obs.copy(), "applied_force": self.applied_force.copy()}
-        return arrays, {"rngs": [g.bit_generator.state for g in self.rngs]}
+        arrays, plain = mujoco_snapshot([env.data for env in self.envs], self.rngs)
+        arrays |= {"steps": self.steps.copy(), "obs": self._obs.copy(),
+                   "applied_force": self.applied_force.copy()}
+        return arrays, plain
 
     def restore_state(self, arrays: dict[str, np.ndarray], plain: dict) -> None:
-        import mujoco
-
-        for k, env in enumerate(self.envs):
-            for name in _MJ_STATE:
-                getattr(env.data, name)[...] = arrays[name][k]
-            env.data.time = float(arrays["time"][k])
-            mujoco.mj_forward(env.model, env.data)
+        mujoco_restore([env.model for env in self.envs], [env.data for env in self.envs],
+                       self.rngs, arrays, plain)
         self.steps[...] = arrays["steps"]
         self._obs[...] = arrays["obs"]
         self.applied_force[...] = arrays["applied_force"]
-        for gen, state in zip(self.rngs, plain["rngs"], strict=True):
-            gen.bit_generator.state = state
 
     def reset(self, mask: np.ndarray | None = None) -> np.ndarray:
         """Reset the envs where mask is True (all if None); return all observations."""
