@@ -107,8 +107,12 @@ def run_arms_with_hydra(panel: Panel, overrides: list[str]) -> None:
     run_under_hydra(_train_job, args, prog="acnoise reproduce")
 
 
-def _train_arm(job: Plan, queue) -> str:
+def _train_arm(job: Plan, queue, parent_pid: int) -> str:
     def report(count: int, mean_return: float) -> None:
+        # A worker whose `reproduce` was killed would train on unseen; its checkpoint keeps
+        # the work for the next run.
+        if os.getppid() != parent_pid:
+            raise SystemExit(f"{job.label}: the reproduce process is gone; stopping")
         if queue is not None:
             queue.put((job.label, count, mean_return))
 
@@ -132,7 +136,7 @@ def run_arms(jobs: list[Plan], workers: int, progress=None) -> list[str]:
     ctx = mp.get_context("spawn")  # a clean interpreter per worker; no state inherited by fork
     with ctx.Manager() as manager, ProcessPoolExecutor(workers, mp_context=ctx) as pool:
         queue = manager.Queue()
-        futures = [pool.submit(_train_arm, job, queue) for job in jobs]
+        futures = [pool.submit(_train_arm, job, queue, os.getpid()) for job in jobs]
         while not all(f.done() for f in futures):
             _drain(queue, progress, timeout=0.2)
         _drain(queue, progress, timeout=0)

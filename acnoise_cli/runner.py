@@ -165,7 +165,11 @@ def resume(trainer: BatchTrainer, checkpoint: Path, runs: list[SeedRun] | None) 
     if extra.get("seeds") != trainer.seeds:
         raise UserError(f"checkpoint {checkpoint} is for seeds {extra.get('seeds')}, "
                         f"not {trainer.seeds}; delete it to start over")
-    snapshot.restore(trainer.checkpointed(), arrays, plain)
+    try:
+        snapshot.restore(trainer.checkpointed(), arrays, plain)
+    except (AttributeError, KeyError, IndexError, ValueError) as err:
+        raise UserError(f"checkpoint {checkpoint} does not fit this version of acnoise "
+                        f"({type(err).__name__}: {err}); delete it to start over") from None
     if runs is not None:
         for run, n_rows in zip(runs, trainer.stats.finished, strict=True):
             run.truncate_episodes(int(n_rows))

@@ -42,7 +42,10 @@ def _walk(obj, prefix: str, arrays: dict, plain: dict, seen: set) -> None:
         arrays.update({f"{prefix}{k}": v for k, v in own_arrays.items()})
         plain[f"{prefix}__own__"] = own_plain
         return
-    items = vars(obj).items() if hasattr(obj, "__dict__") else enumerate(obj)
+    if isinstance(obj, dict):
+        items = obj.items()
+    else:
+        items = vars(obj).items() if hasattr(obj, "__dict__") else enumerate(obj)
     for name, value in items:
         key = f"{prefix}{name}"
         if isinstance(value, np.ndarray):
@@ -53,7 +56,7 @@ def _walk(obj, prefix: str, arrays: dict, plain: dict, seen: set) -> None:
             plain[key] = value.item()
         elif _is_plain(value):
             plain[key] = value
-        elif isinstance(value, list | tuple) or hasattr(value, "__dict__"):
+        elif isinstance(value, list | tuple | dict) or hasattr(value, "__dict__"):
             _walk(value, f"{key}.", arrays, plain, seen)
 
 
@@ -68,18 +71,22 @@ def capture(obj) -> tuple[dict[str, np.ndarray], dict[str, object]]:
 def _resolve(obj, path: str):
     *parents, last = path.split(".")
     for part in parents:
-        obj = obj[int(part)] if isinstance(obj, list | tuple) else getattr(obj, part)
+        obj = _get(obj, part)
     return obj, last
 
 
 def _assign(parent, name: str, value) -> None:
     if isinstance(parent, list):
         parent[int(name)] = value
+    elif isinstance(parent, dict):
+        parent[name] = value
     elif not isinstance(parent, tuple):
         setattr(parent, name, value)
 
 
 def _get(parent, name: str):
+    if isinstance(parent, dict):
+        return parent[name]
     return parent[int(name)] if isinstance(parent, list | tuple) else getattr(parent, name)
 
 

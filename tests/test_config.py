@@ -11,6 +11,7 @@ from acnoise_cli.config import (
     seed_list,
 )
 from acnoise_cli.errors import UserError
+from acnoise_cli.reproduce import arm_overrides
 
 
 @pytest.mark.parametrize("group", GROUPS)
@@ -53,8 +54,14 @@ def test_paper_tables_for_the_other_tasks():
     cheetah = effective_setup(compose_config(arm))
     assert (cheetah.setup.dt, cheetah.setup.sigma, cheetah.setup.M) == (0.02, 0.3, 3)
     assert (cheetah.setup.gamma, cheetah.setup.lam, cheetah.setup.actor_lr) == (0.99, 0.9, 1e-5)
-    bioloid = effective_setup(compose_config(["task=humanoid", "policy=white"]))
-    assert (bioloid.setup.sigma, bioloid.setup.gamma, bioloid.setup.actor_lr) == (10.0, 0.99, None)
+    # The paper's Bioloid σ 10 and 7 (M 3), ÷ 100 onto set-point radians; γ .99, λ .9, δ .03.
+    for task in ("humanoid", "walker"):
+        white, auto = (effective_setup(
+            compose_config(arm_overrides("fig3c", arm, [f"task={task}"])))
+                       for arm in ("white", "autocorrelated"))
+        assert (white.setup.dt, white.setup.sigma, white.setup.M) == (0.03, 0.1, 1)
+        assert (auto.setup.dt, auto.setup.sigma, auto.setup.M) == (0.03, 0.07, 3)
+        assert (white.setup.gamma, white.setup.lam) == (0.99, 0.9)
 
 
 def test_other_noise_kinds_match_the_reference_power():

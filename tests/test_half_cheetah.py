@@ -43,6 +43,7 @@ def test_a_dt_the_physics_step_does_not_divide_is_a_clear_error(cli, tmp_path):
     assert not (tmp_path / "runs").exists()
 
 
-def test_resume_from_a_checkpoint_is_bit_identical(assert_resume_is_bit_identical):
-    assert_resume_is_bit_identical(["task=half_cheetah", "policy=autocorrelated", "policy.M=3",
-                                    "task.env.duration=0.4"], steps=25)
+@pytest.mark.parametrize("algo", ["actor_critic", "acer"])  # acer: the replay memory too
+def test_resume_from_a_checkpoint_is_bit_identical(assert_resume_is_bit_identical, algo):
+    assert_resume_is_bit_identical(["task=half_cheetah", f"algo={algo}", "policy=autocorrelated",
+                                    "policy.M=3", "task.env.duration=0.4"], steps=25)

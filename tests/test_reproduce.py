@@ -30,14 +30,14 @@ def test_reproduce_fig3b_smoke_writes_figure_and_summaries(cli, tmp_path):
     assert set(manifest["panels"]["fig3b"]) == {"white", "autocorrelated"}
 
 
-def test_reproduce_fig3_says_which_panels_are_missing(cli, tmp_path):
+def test_reproduce_fig3_runs_every_panel(cli, tmp_path):
     code, _, err = cli("reproduce", "fig3", "profile=smoke", "seeds=1", "--workers", "1",
                        f"results_dir={tmp_path}")
     assert code == 0, err
     manifest = json.loads((tmp_path / "fig3" / "figure.json").read_text())
-    assert manifest["missing"] == ["fig3c"]  # humanoid has no environment yet
+    assert manifest["missing"] == []
     text = (tmp_path / "fig3" / "summary.md").read_text()
-    assert "fig3c: not run" in text and "task=humanoid" in text
+    assert "not run" not in text and "Humanoid walking" in text
 
 
 def test_reproduce_list_and_bad_names(cli, tmp_path):

@@ -35,6 +35,15 @@ def _half_cheetah(task: DictConfig, setup: Setup, rngs: list[np.random.Generator
                     reward_factor=setup.reward_factor)
 
 
+def _servo_walker(task: DictConfig, setup: Setup, rngs: list[np.random.Generator]):
+    from .servo import ServoWalkerBatch
+
+    env = task.env
+    return ServoWalkerBatch(env.robot, setup.dt, rngs, duration=env.duration,
+                            reward_factor=setup.reward_factor, alive_bonus=env.alive_bonus,
+                            fall_penalty=env.fall_penalty)
+
+
 def _dm_control(domain: str, task_name: str) -> BatchFactory:
     def factory(task: DictConfig, setup: Setup, rngs: list[np.random.Generator]):
         from .dmc_batch import DMCBatch
@@ -48,6 +57,8 @@ def _dm_control(domain: str, task_name: str) -> BatchFactory:
 TASKS: dict[str, BatchFactory] = {
     "cartpole": _cartpole,
     "half_cheetah": _half_cheetah,
+    "walker": _servo_walker,
+    "humanoid": _servo_walker,
     "dmc_cartpole_swingup": _dm_control("cartpole", "swingup"),
     "dmc_cheetah_run": _dm_control("cheetah", "run"),
 }

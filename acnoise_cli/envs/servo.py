@@ -17,10 +17,13 @@ Models (both ship with dm_control, so nothing is downloaded; MuJoCo Menagerie is
 - `walker`: dm_control's planar walker (6 servos, 28.5 kg, timestep 2.5 ms).
 - `humanoid`: dm_control's humanoid (21 servos, 40.8 kg, timestep 5 ms).
 
-Reward per step: the torso subtree's forward velocity [m/s] − SPIN_COST · (yaw rate)²
-[rad²/s²] (the paper's "without spinning about the vertical axis"; the planar walker
-cannot spin), times the reward factor δ/δref (eq. 30, δref = 0.03 s). Falling — the torso
-centre below `fall_height` — ends the episode with the unscaled `fall_penalty`. The paper's
+Reward per step: `alive_bonus` + the torso subtree's forward velocity [m/s] − SPIN_COST ·
+(yaw rate)² [rad²/s²] (the paper's "without spinning about the vertical axis"; the planar
+walker cannot spin), times the reward factor δ/δref (eq. 30, δref = 0.03 s). Falling — the
+torso centre below the robot's fall height — ends the episode with the unscaled
+`fall_penalty`. The alive bonus (1 per 0.03 s, as gymnasium's Walker2d gives 1 per step)
+is what makes not falling worth learning: without it a robot that dives forward earns a
+positive return. Held rigidly in its standing pose, each robot topples within ~3 s. The paper's
 ref. [5] adds the policy's output to a periodic reference gait; this stand-in learns the
 whole set-point signal (no reference gait).
 """
@@ -76,7 +79,8 @@ class ServoWalkerBatch:
     """n copies of one servo-driven robot, stepped in turn; arrays over envs in and out."""
 
     def __init__(self, robot: str, dt: float, rngs: list[np.random.Generator],
-                 duration: float, reward_factor: float, fall_penalty: float):
+                 duration: float, reward_factor: float, alive_bonus: float = 1.0,
+                 fall_penalty: float = 0.0):
         import mujoco
 
         if robot not in ROBOTS:
@@ -102,6 +106,7 @@ class ServoWalkerBatch:
         self.action_limit = 1.0
         self.force_limit = m.actuator_forcerange[:, 1].copy()
         self.reward_factor, self.fall_penalty = float(reward_factor), float(fall_penalty)
+        self.alive_bonus = float(alive_bonus)
         self.applied_force = np.zeros((self.n_envs, self.action_dim))
         self.steps = np.zeros(self.n_envs, int)
         self._obs = np.zeros((self.n_envs, self.obs_dim))
@@ -165,7 +170,8 @@ class ServoWalkerBatch:
             terminated[k] = d.xpos[self._torso, 2] < self.robot.fall_height
             speed = d.sensordata[self._vel_adr]
             reward[k] = (self.fall_penalty if terminated[k] else
-                         self.reward_factor * (speed - SPIN_COST * self._yaw_rate(d) ** 2))
+                         self.reward_factor * (self.alive_bonus + speed
+                                               - SPIN_COST * self._yaw_rate(d) ** 2))
         self.steps += 1
         truncated = (self.steps >= self.max_steps) & ~terminated
         return self._obs.copy(), reward, terminated, truncated

@@ -1,5 +1,7 @@
 # @package _global_
-# Fig. 3c: humanoid walking at δ = 0.03, white (σ 10) vs autocorrelated (σ 7, M 3).
+# Fig. 3c: humanoid walking at δ = 0.03, white (paper σ 10) vs autocorrelated (σ 7, M 3);
+# σ mapped ÷ 100 onto set-point radians (conf/task/humanoid.yaml). `task=walker` runs the
+# planar walker instead (minutes rather than hours).
 defaults:
   - override /task: humanoid
   - override /algo: acer
@@ -12,4 +14,4 @@ experiment:
   block: 10               # episodes per point of the learning curve
   arms:
     white: [policy=white, dt=0.03]
-    autocorrelated: [policy=autocorrelated, dt=0.03, policy.sigma=7.0, policy.M=3]
+    autocorrelated: [policy=autocorrelated, dt=0.03, policy.sigma=0.07, policy.M=3]

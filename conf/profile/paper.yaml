@@ -6,5 +6,6 @@ episodes:
   cartpole: 6000
   half_cheetah: 3000
   humanoid: 3000
+  walker: 3000
   dmc_cartpole_swingup: 3000
   dmc_cheetah_run: 3000

@@ -5,5 +5,6 @@ episodes:
   cartpole: 2000
   half_cheetah: 100
   humanoid: 100
+  walker: 100
   dmc_cartpole_swingup: 100
   dmc_cheetah_run: 100

@@ -4,5 +4,6 @@ episodes:
   cartpole: 3
   half_cheetah: 2
   humanoid: 2
+  walker: 2
   dmc_cartpole_swingup: 2
   dmc_cheetah_run: 2
