@@ -9,8 +9,10 @@ training reads only the store, so `acnoise plot` can redraw it later.
 from __future__ import annotations
 
 import json
+import math
 import multiprocessing as mp
 import os
+import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -107,16 +109,45 @@ def run_arms_with_hydra(panel: Panel, overrides: list[str]) -> None:
     run_under_hydra(_train_job, args, prog="acnoise reproduce")
 
 
-def _train_arm(job: Plan, queue, parent_pid: int) -> str:
-    def report(count: int, mean_return: float) -> None:
+class _WorkerProgress:
+    """A worker's progress callback: batched into one message per `interval` seconds.
+
+    A message per finished batch of episodes kept the parent and the queue's manager
+    process busy enough (~20 % of a core each) to slow the training on a 2-core machine.
+    """
+
+    def __init__(self, label: str, queue, parent_pid: int, interval: float = 0.5):
+        self.label, self.queue, self.parent_pid, self.interval = label, queue, parent_pid, interval
+        self.count = self.scored = 0
+        self.total = 0.0
+        self.last = time.monotonic()
+
+    def __call__(self, count: int, mean_return: float) -> None:
         # A worker whose `reproduce` was killed would train on unseen; its checkpoint keeps
         # the work for the next run.
-        if os.getppid() != parent_pid:
-            raise SystemExit(f"{job.label}: the reproduce process is gone; stopping")
-        if queue is not None:
-            queue.put((job.label, count, mean_return))
+        if os.getppid() != self.parent_pid:
+            raise SystemExit(f"{self.label}: the reproduce process is gone; stopping")
+        self.count += count
+        if math.isfinite(mean_return):  # NaN: episodes of finished runs, reused, unscored
+            self.total += count * mean_return
+            self.scored += count
+        if time.monotonic() - self.last >= self.interval:
+            self.flush()
 
-    return train(job, progress=report).path
+    def flush(self) -> None:
+        if self.count and self.queue is not None:
+            mean = self.total / self.scored if self.scored else float("nan")
+            self.queue.put((self.label, self.count, mean))
+        self.count = self.scored = 0
+        self.total = 0.0
+        self.last = time.monotonic()
+
+
+def _train_arm(job: Plan, queue, parent_pid: int) -> str:
+    report = _WorkerProgress(job.label, queue, parent_pid)
+    path = train(job, progress=report).path
+    report.flush()
+    return path
 
 
 def expected_steps(job: Plan) -> float:
