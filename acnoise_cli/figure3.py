@@ -83,7 +83,13 @@ def _verdict(table: pd.DataFrame) -> list[str]:
     else:
         better = "autocorrelated" if a["final_return"] > w["final_return"] else "white"
         lines.append(f"The CIs do not overlap: {better} ends higher.")
+    lines.append(f"Mean ‖a_t − a_{{t−1}}‖² per step, last 10 %: white "
+                 f"{w['mean_sq_action_increment']:.3g}, autocorrelated "
+                 f"{a['mean_sq_action_increment']:.3g} (smaller: smoother control).")
     ew, ea = w["episodes_to_threshold"], a["episodes_to_threshold"]
+    if not np.isfinite(w["threshold"]):
+        lines.append("Episodes to threshold: not computed (this panel sets no threshold).")
+        return lines
     lines.append(f"Episodes to return {w['threshold']:g} (median over seeds that reached it): "
                  f"white {ew:g} ({int(w['seeds_reaching'])}/{int(w['n_seeds'])} seeds), "
                  f"autocorrelated {ea:g} ({int(a['seeds_reaching'])}/{int(a['n_seeds'])}).")
@@ -123,6 +129,9 @@ def _markdown(manifest: dict, data: dict) -> str:
     for panel, (_, table) in data.items():
         meta = _panel_meta(panel)
         lines += [f"## {panel}: {meta['title']}", "", f"Paper: {meta['claim']}", ""]
+        stores = manifest["panels"][panel]
+        lines += ["Runs: " + "; ".join(f"{arm} `{Path(path).name}`" for arm, path in stores.items()),
+                  ""]
         lines += [f"- {line}" for line in _verdict(table)]
         excluded = [f"{r.arm}: {r.excluded_seeds}" for r in table.itertuples()
                     if r.excluded_seeds not in ("[]", "")]

@@ -8,7 +8,7 @@ Rows (all on Cart-Pole Swing-Up at δ = 0.01, the paper's fine setting):
   in one process, counted in agent-steps/s (one agent-step = one env step of one seed);
 - Stable-Baselines3 A2C on the same environment (gymnasium form, one env), env-steps/s;
 - one torch forward + backward of the same tiny MLP at batch 1, to show why the learner is
-  written as stacked numpy rather than torch.
+  written as compiled CPU loops (numba) over stacked weights rather than torch.
 Then Half-Cheetah at δ = 0.02: the raw env, acnoise's ACER (B = 1 and 10 seeds, one update
 per env step) and SB3's SAC with one gradient step per env step.
 Ratios are against the SB3 peer from the same run, never against stored numbers.

@@ -53,7 +53,9 @@ def test_paper_tables_for_the_other_tasks():
     arm = ["experiment=fig3a", "policy.sigma=0.3", "policy.M=3"]
     cheetah = effective_setup(compose_config(arm))
     assert (cheetah.setup.dt, cheetah.setup.sigma, cheetah.setup.M) == (0.02, 0.3, 3)
-    assert (cheetah.setup.gamma, cheetah.setup.lam, cheetah.setup.actor_lr) == (0.99, 0.9, 1e-5)
+    assert (cheetah.setup.gamma, cheetah.setup.lam) == (0.99, 0.9)
+    # Step sizes tuned here (the paper's β = 1e-5 barely moved these networks in 100 episodes).
+    assert (cheetah.setup.actor_lr, cheetah.setup.critic_lr) == (1e-4, 1e-3)
     # The paper's Bioloid σ 10 and 7 (M 3), ÷ 100 onto set-point radians; γ .99, λ .9, δ .03.
     for task in ("humanoid", "walker"):
         white, auto = (effective_setup(

@@ -7,7 +7,10 @@ critic_lr: null     # null = derived (eq. 31)
 hidden: 40          # tanh units in the actor's and the critic's hidden layer
 memory: 100000      # replay memory per seed, in steps
 window: 10          # steps followed from each sampled start (fewer at an episode's end)
-truncation: 5.0     # b in min(π/π_old, b)
+# b in min(π/π_old, b). With b = 5 the products of up to 9 ratios in a window reached weights
+# of ~6000 in one update and the Half-Cheetah policy mean blew up (σ 0.3: 1/σ² ≈ 11 makes the
+# ratios leave 1 fast); b = 1 (as Retrace cuts its traces) kept every update bounded.
+truncation: 1.0
 updates_per_step: 1
 squash_mean: false
 pullback: 1.0       # as in actor_critic: pulls a mean outside the actuator range back

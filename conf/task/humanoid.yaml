@@ -11,8 +11,8 @@ reference:          # the paper's "in [5]" row
   M: 1
   gamma: 0.99
   lam: 0.9
-  actor_lr: 1.0e-5
-  critic_lr: 1.0e-5
+  actor_lr: 1.0e-4     # as tuned for ACER on Half-Cheetah (the paper gives none for [5])
+  critic_lr: 1.0e-3
 env:
   robot: humanoid
   duration: 12.0      # simulated seconds per episode: 400 steps at δ = 0.03
