@@ -82,7 +82,7 @@ class BatchTrainer:
                                 eff.setup, agent_rngs, action_bound=self.env.action_limit,
                                 **options)
         self.stats = EpisodeStats(len(seeds), self.env.action_dim, self.env.max_steps,
-                                   self.env.force_limit)
+                                  self.env.force_limit)
         self.loop = SimpleNamespace(
             steps=0, returns=[[] for _ in seeds], status=["running"] * len(seeds),
             active=np.ones(len(seeds), bool), obs=None)

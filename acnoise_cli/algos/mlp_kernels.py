@@ -35,12 +35,15 @@ def preactivation_row(p: np.ndarray, x: np.ndarray, n_in: int, h: int, n_out: in
     scalar loop calling libm's (measured: 1.5 µs vs 8.6 µs for 800 units).
     """
     o_b1 = _offsets(n_in, h, n_out)[0]
-    width = 2 * h
-    for j in range(first, first + out.shape[0]):
-        z = p[o_b1 + j]
-        for i in range(n_in):
-            z += x[i] * p[i * width + j]
-        out[j - first] = z
+    width, n = 2 * h, out.shape[0]
+    for j in range(n):
+        out[j] = p[o_b1 + first + j]
+    # Input-major: the inner loop runs along a row of W1 (contiguous, vectorised), and each
+    # unit still sums its terms in input order.
+    for i in range(n_in):
+        xi, row = x[i], i * width + first
+        for j in range(n):
+            out[j] += xi * p[row + j]
 
 
 @njit(cache=True)

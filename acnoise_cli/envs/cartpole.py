@@ -148,13 +148,6 @@ class CartPolePhysics:
         self.y = np.zeros((4, n))
         self._k = physics_constants(self.friction)
 
-    def advance(self, force: np.ndarray, n_sub: int) -> np.ndarray:
-        """Run n_sub substeps with force (n,) [N] held; return max |x| over substep ends (n,)."""
-        x_max = np.empty(self.n)
-        kernels.advance(self.y, np.asarray(force, dtype=np.float64) / _POLE_ML, n_sub,
-                        self.h, self._k, x_max)
-        return x_max
-
     def step(self, force: np.ndarray, n_sub: int, track_limit: float, penalty: float,
              reward_factor: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Clip force (n,) in place to ±FORCE_LIMIT, hold it n_sub substeps: obs, reward, term."""
