@@ -81,7 +81,7 @@ def reproduce_cmd(
 ) -> None:
     """Reproduce the paper's Fig. 3: train each panel's arms, then draw and judge them.
 
-    Writes RESULTS_DIR/<figure>/<figure>.png and .pdf, summary.csv and summary.md (the
+    Writes `RESULTS_DIR/FIGURE/FIGURE.png` and `.pdf`, `summary.csv` and `summary.md` (the
     paper's claim per panel and what the measured numbers say). Finished runs in the store
     are reused; interrupted ones resume from their last checkpoint.
 
@@ -90,6 +90,8 @@ def reproduce_cmd(
     * `acnoise reproduce fig3` — all panels, quick profile
 
     * `acnoise reproduce fig3b profile=paper` — Cart-Pole at the paper's scale
+
+    * `acnoise reproduce fig3c task=walker` — Fig. 3c on the planar walker
 
     * `acnoise reproduce fig3b profile=smoke results_dir=/tmp/r`
 
@@ -149,7 +151,7 @@ def check_theory_cmd(overrides: Overrides = None) -> None:
     Noise: stationary variance, lag differences (eq. 8), zero correlation beyond M, power
     (eq. 15), for every noise kind. Cart-Pole: V[s(τ+Δ) | s(τ)] at δ = 0.1 … 0.01 with
     equal-power noise (constant, eq. 27) and white noise of unchanged σ (shrinks ∝ δ).
-    Writes RESULTS_DIR/check-theory/{checks.csv, cartpole_variance.csv, .png, .pdf};
+    Writes `RESULTS_DIR/check-theory/` (checks.csv, cartpole_variance.csv, a .png and .pdf);
     exits 1 if a formula misses its measurement beyond the CI.
 
     Examples: `acnoise check-theory`, `acnoise check-theory cartpole_envs=10000 horizon_s=2`
