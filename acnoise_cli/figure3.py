@@ -130,8 +130,8 @@ def _markdown(manifest: dict, data: dict) -> str:
         meta = _panel_meta(panel)
         lines += [f"## {panel}: {meta['title']}", "", f"Paper: {meta['claim']}", ""]
         stores = manifest["panels"][panel]
-        lines += ["Runs: " + "; ".join(f"{arm} `{Path(path).name}`" for arm, path in stores.items()),
-                  ""]
+        runs = "; ".join(f"{arm} `{Path(path).name}`" for arm, path in stores.items())
+        lines += [f"Runs: {runs}", ""]
         lines += [f"- {line}" for line in _verdict(table)]
         excluded = [f"{r.arm}: {r.excluded_seeds}" for r in table.itertuples()
                     if r.excluded_seeds not in ("[]", "")]
