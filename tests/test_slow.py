@@ -77,12 +77,12 @@ def _noise_only_returns(arm_overrides, episodes):
 
 
 @pytest.mark.parametrize("arm", ["white", "autocorrelated"])
-def test_half_cheetah_both_arms_beat_their_untrained_policy_on_the_quick_profile(cli, tmp_path,
-                                                                                 arm):
-    """Fig. 3a's arms (ACER, δ = 0.02), 100 episodes × 10 seeds: ~2 minutes per arm here.
+def test_half_cheetah_both_arms_learn_to_run_on_the_quick_profile(cli, tmp_path, arm):
+    """Fig. 3a's arms (ACER, δ = 0.02), 300 episodes × 10 seeds: ~5 minutes per arm here.
 
     'Clearly above a random policy': the trained arm's 95 % CI lies wholly above the CI of
-    the same initial policy with learning switched off (whose return is its noise's cost).
+    the same initial policy with learning switched off (whose return is its noise's cost),
+    and wholly above 0, where running forward starts to pay for the control cost.
     """
     from acnoise_cli.reproduce import arm_overrides
 
@@ -93,4 +93,4 @@ def test_half_cheetah_both_arms_beat_their_untrained_policy_on_the_quick_profile
     assert (frame["status"] == "finished").all() and frame["seed"].nunique() == 10
     trained = _ci(final_scores(frame))
     untrained = _ci(_noise_only_returns(overrides, episodes=5))
-    assert trained[1] > untrained[2], (trained, untrained)
+    assert trained[1] > untrained[2] and trained[1] > 0, (trained, untrained)
