@@ -60,8 +60,9 @@ def test_rewards_scale_with_dt_and_falling_ends_the_episode():
     _, r_fine, _, _ = fine.step(np.zeros((1, 6)))
     # Standing still at the start: reward ≈ the alive bonus × δ/0.03.
     assert abs(r_coarse[0] - 1.0) < 0.1 and abs(r_fine[0] - 0.5) < 0.05
-    for _ in range(199):  # held rigidly upright, the walker topples before the time limit
-        _, _, term, trunc = coarse.step(np.zeros((1, 6)))
+    noise = np.random.default_rng(3)
+    for _ in range(199):  # pushed by set-point noise, the walker topples before the time limit
+        _, _, term, trunc = coarse.step(noise.normal(0.0, 0.1, (1, 6)))
         if term[0]:
             break
     assert term[0] and not trunc[0]
@@ -79,7 +80,7 @@ def test_train_smoke_and_seed_independence(task):
     cfg = compose_config([f"task={task}", "algo=acer", "policy=autocorrelated", "policy.M=3",
                           "task.env.duration=0.6"])
     eff = effective_setup(cfg)
-    assert (eff.setup.dt, eff.setup.sigma) == (0.03, 0.1)
+    assert (eff.setup.dt, eff.setup.sigma) == (0.03, 0.05)
     batch = run_batch(cfg, eff, [3, 4], episodes=2)
     alone = run_batch(cfg, eff, [4], episodes=2)
     assert batch.returns[1] == alone.returns[0] and len(batch.returns[0]) == 2

@@ -7,8 +7,11 @@ is replaced by a MuJoCo position actuator (a PD servo):
     τ_j = clip(kp_j (q*_j − q_j) − kv_j q̇_j, ±τmax_j),   q*_j = clip(q0_j + a_j · ACTION_SCALE)
 
 with τmax_j the original motor's gear (the same torque budget as dm_control's task), kp_j =
-τmax_j / SATURATION_ERROR (the servo saturates when 0.5 rad from its set-point), and kv_j
-from a damping ratio of 1 about the joint's own inertia (MuJoCo's `dampratio`). The model is
+τmax_j / SATURATION_ERROR (the servo saturates 0.1 rad from its set-point, as a Dynamixel
+reaches full torque within a few degrees), and kv_j from a damping ratio of 1 about the
+joint's own inertia (MuJoCo's `dampratio`). Softer servos (0.5 rad) made standing still an
+active balance problem: the walker's ankles (2 × 40 N·m/rad) were weaker than gravity's pull
+(~280 N·m per rad of lean) and it toppled even with a zero action. The model is
 integrated with `implicitfast`, which keeps stiff servos stable at the model's timestep.
 The set-point is clipped to the joint's range. The action a_j is the offset from the
 standing pose q0 in units of ACTION_SCALE = 1 rad, with the policy mean kept in [−1, 1].
@@ -23,9 +26,9 @@ walker cannot spin), times the reward factor δ/δref (eq. 30, δref = 0.03 s). 
 torso centre below the robot's fall height — ends the episode with the unscaled
 `fall_penalty`. The alive bonus (1 per 0.03 s, as gymnasium's Walker2d gives 1 per step)
 is what makes not falling worth learning: without it a robot that dives forward earns a
-positive return. Held rigidly in its standing pose, each robot topples within ~3 s. The paper's
-ref. [5] adds the policy's output to a periodic reference gait; this stand-in learns the
-whole set-point signal (no reference gait).
+positive return. Held in its standing pose, the walker stands; the humanoid topples in ~2 s.
+The paper's ref. [5] adds the policy's output to a periodic reference gait; this stand-in
+learns the whole set-point signal (no reference gait).
 """
 
 from __future__ import annotations
@@ -38,7 +41,7 @@ from .gym_batch import frame_skip_for, mujoco_restore, mujoco_snapshot
 
 REFERENCE_DT = 0.03  # the paper's Bioloid control step
 ACTION_SCALE = 1.0  # rad of set-point offset per unit of action
-SATURATION_ERROR = 0.5  # rad: a servo this far from its set-point delivers its full torque
+SATURATION_ERROR = 0.1  # rad: a servo this far from its set-point delivers its full torque
 SPIN_COST = 0.1
 INIT_NOISE = 0.01  # half-width of the uniform perturbation of the standing pose (rad, rad/s)
 

@@ -6,6 +6,6 @@ episodes:
   cartpole: 2000
   half_cheetah: 300
   humanoid: 100
-  walker: 100
+  walker: 200
   dmc_cartpole_swingup: 100
   dmc_cheetah_run: 100

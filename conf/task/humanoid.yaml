@@ -3,15 +3,17 @@
 name: humanoid
 reference:          # the paper's "in [5]" row
   dt: 0.03
-  # The paper's σ 10 (white) and 7 (M = 3) are in the Bioloid's own set-point units, which it
-  # does not state. Here an action is a set-point offset in radians (ACTION_SCALE = 1 rad),
-  # and σ ÷ 100 gives 0.1 rad (5.7°) and 0.07 rad: the paper's ratio 10 : 7 and its powers
-  # σ²δM (3 vs 4.4, × 1/10⁴ here) are kept.
-  sigma: 0.1
+  # The paper's σ 10 (white) and 7 (M = 3) are in the Bioloid's set-point units, which it
+  # does not name. Read as its Dynamixel AX-12 position units (1024 per 300°, 0.0051 rad),
+  # they are 0.051 and 0.036 rad: here σ ÷ 200 = 0.05 and 0.035 rad (2.9° and 2.0°), in
+  # radians of set-point offset (ACTION_SCALE = 1 rad). The ratio 10 : 7 and the powers
+  # σ²δM (3 vs 4.4, × 1/(4·10⁴) here) are kept. On the walker, σ 0.1 knocked the robot
+  # over whatever the policy did (untrained, it stood 58 steps at σ 0.1, 296 at 0.025).
+  sigma: 0.05
   M: 1
   gamma: 0.99
   lam: 0.9
-  actor_lr: 1.0e-4     # as tuned for ACER on Half-Cheetah (the paper gives none for [5])
+  actor_lr: 5.0e-5     # tuned on the walker (the paper gives none for [5])
   critic_lr: 1.0e-3
 env:
   robot: humanoid

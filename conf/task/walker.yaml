@@ -3,11 +3,13 @@
 name: walker
 reference:
   dt: 0.03
-  sigma: 0.1          # the paper's σ 10 ÷ 100, in radians of set-point (see humanoid.yaml)
+  sigma: 0.05         # the paper's σ 10 ÷ 200, in radians of set-point (see humanoid.yaml)
   M: 1
   gamma: 0.99
   lam: 0.9
-  actor_lr: 1.0e-4     # as tuned for ACER on Half-Cheetah (the paper gives none for [5])
+  # Tuned here (10 seeds, 150 s runs): actor 5e-5 (1e-4 fell more often), critic 1e-3
+  # (3e-3 was worse). The paper gives none for [5].
+  actor_lr: 5.0e-5
   critic_lr: 1.0e-3
 env:
   robot: walker
