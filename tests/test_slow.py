@@ -94,3 +94,32 @@ def test_half_cheetah_both_arms_learn_to_run_on_the_quick_profile(cli, tmp_path,
     trained = _ci(final_scores(frame))
     untrained = _ci(_noise_only_returns(overrides, episodes=5))
     assert trained[1] > untrained[2] and trained[1] > 0, (trained, untrained)
+
+
+def test_walker_learns_to_stay_up_longer_on_the_quick_profile(cli, tmp_path):
+    """Fig. 3c's white arm on `task=walker` (servos, δ = 0.03), 200 episodes: ~2 minutes.
+
+    Not yet walking (forward speed stays ~0): this checks the part that is learned, that
+    episodes last longer than the untrained policy's (which falls within ~3 s under its
+    noise). The trained arm's 95 % CI of final episode length lies above the untrained one's.
+    Only the white arm: the autocorrelated one is not there yet (212 [123, 300] steps at 200
+    episodes against 106 [86, 124] untrained, and 179 [85, 278] at 300).
+    """
+    arm = "white"
+    from acnoise_cli.config import compose_config, effective_setup
+    from acnoise_cli.reproduce import arm_overrides
+    from acnoise_cli.runner import BatchTrainer
+
+    overrides = arm_overrides("fig3c", arm, ["task=walker"])
+    code, _, err = cli("train", *overrides, "profile=quick", f"results_dir={tmp_path}")
+    assert code == 0, err
+    frame = load(tmp_path)
+    assert (frame["status"] == "finished").all() and frame["seed"].nunique() == 10
+    trained = _ci(final_scores(frame, value="length"))
+    cfg = compose_config([*overrides, "algo.updates_per_step=0"])
+    untrained = BatchTrainer(cfg, effective_setup(cfg), list(range(10)), episodes=5)
+    lengths = [[] for _ in range(10)]
+    while untrained.running:
+        untrained.step(lambda k, row: lengths[k].append(row["length"]))
+    baseline = _ci([np.mean(x) for x in lengths])
+    assert trained[1] > baseline[2], (trained, baseline)
