@@ -52,7 +52,26 @@ def mujoco_restore(models: list, datas: list, rngs: list[np.random.Generator],
         gen.bit_generator.state = state
 
 
-class GymBatch:
+class MujocoBatchState:
+    """Checkpoint hooks for batches of MuJoCo simulations (their state lives in C structs).
+
+    A subclass has `rngs`, `steps`, `_obs`, `applied_force` and `_sims()` -> (models, datas).
+    """
+
+    _LOOP_STATE = {"steps": "steps", "obs": "_obs", "applied_force": "applied_force"}
+
+    def snapshot_state(self) -> tuple[dict[str, np.ndarray], dict]:
+        arrays, plain = mujoco_snapshot(self._sims()[1], self.rngs)
+        arrays |= {key: getattr(self, name).copy() for key, name in self._LOOP_STATE.items()}
+        return arrays, plain
+
+    def restore_state(self, arrays: dict[str, np.ndarray], plain: dict) -> None:
+        mujoco_restore(*self._sims(), self.rngs, arrays, plain)
+        for key, name in self._LOOP_STATE.items():
+            getattr(self, name)[...] = arrays[key]
+
+
+class GymBatch(MujocoBatchState):
     """n gymnasium envs stepped in turn; arrays over envs in and out, no auto-reset."""
 
     def __init__(self, env_id: str, dt: float, rngs: list[np.random.Generator],
@@ -78,19 +97,8 @@ class GymBatch:
         self.steps = np.zeros(self.n_envs, int)
         self._obs = np.zeros((self.n_envs, self.obs_dim))
 
-    def snapshot_state(self) -> tuple[dict[str, np.ndarray], dict]:
-        """MuJoCo's state lives in C structs, not Python attributes: capture it explicitly."""
-        arrays, plain = mujoco_snapshot([env.data for env in self.envs], self.rngs)
-        arrays |= {"steps": self.steps.copy(), "obs": self._obs.copy(),
-                   "applied_force": self.applied_force.copy()}
-        return arrays, plain
-
-    def restore_state(self, arrays: dict[str, np.ndarray], plain: dict) -> None:
-        mujoco_restore([env.model for env in self.envs], [env.data for env in self.envs],
-                       self.rngs, arrays, plain)
-        self.steps[...] = arrays["steps"]
-        self._obs[...] = arrays["obs"]
-        self.applied_force[...] = arrays["applied_force"]
+    def _sims(self) -> tuple[list, list]:
+        return [env.model for env in self.envs], [env.data for env in self.envs]
 
     def reset(self, mask: np.ndarray | None = None) -> np.ndarray:
         """Reset the envs where mask is True (all if None); return all observations."""

@@ -37,7 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .gym_batch import frame_skip_for, mujoco_restore, mujoco_snapshot
+from .gym_batch import MujocoBatchState, frame_skip_for
 
 REFERENCE_DT = 0.03  # the paper's Bioloid control step
 ACTION_SCALE = 1.0  # rad of set-point offset per unit of action
@@ -78,7 +78,7 @@ def servo_model(robot: Robot):
     return spec.compile()
 
 
-class ServoWalkerBatch:
+class ServoWalkerBatch(MujocoBatchState):
     """n copies of one servo-driven robot, stepped in turn; arrays over envs in and out."""
 
     def __init__(self, robot: str, dt: float, rngs: list[np.random.Generator],
@@ -130,17 +130,8 @@ class ServoWalkerBatch:
         local = d.qvel[3:6]  # a free joint's angular velocity, in the body frame
         return float(d.xmat[self._torso].reshape(3, 3)[2] @ local)
 
-    def snapshot_state(self) -> tuple[dict[str, np.ndarray], dict]:
-        arrays, plain = mujoco_snapshot(self.datas, self.rngs)
-        arrays |= {"steps": self.steps.copy(), "obs": self._obs.copy(),
-                   "applied_force": self.applied_force.copy()}
-        return arrays, plain
-
-    def restore_state(self, arrays: dict[str, np.ndarray], plain: dict) -> None:
-        mujoco_restore([self.model] * self.n_envs, self.datas, self.rngs, arrays, plain)
-        self.steps[...] = arrays["steps"]
-        self._obs[...] = arrays["obs"]
-        self.applied_force[...] = arrays["applied_force"]
+    def _sims(self) -> tuple[list, list]:
+        return [self.model] * self.n_envs, self.datas
 
     def reset(self, mask: np.ndarray | None = None) -> np.ndarray:
         """Standing pose plus a small perturbation from each env's own generator."""
