@@ -50,7 +50,7 @@ def preactivation_row(p: np.ndarray, x: np.ndarray, n_in: int, h: int, n_out: in
 def heads_row(p: np.ndarray, hidden: np.ndarray, n_in: int, h: int, n_out: int,
               mean: np.ndarray) -> float:
     """mean (out,) ← g from the hidden units (2H,); returns V."""
-    _, o_w2a, o_b2a, o_w2c, o_b2c = _offsets(n_in, h, n_out)
+    o_w2a, o_b2a = _offsets(n_in, h, n_out)[1:3]
     for o in range(n_out):
         g = p[o_b2a + o]
         for j in range(h):
