@@ -14,7 +14,7 @@ import pandas as pd
 from .aggregate import bootstrap_ci, final_scores, learning_curve, summarize
 from .config import compose_config
 from .errors import UserError
-from .results import atomic_write_text, load_config_dir
+from .results import atomic_write_text, load_config_dir, load_seed_dirs
 
 SMOOTHNESS_COLUMNS = ("mean_sq_action_increment", "action_increment_rate", "mean_sq_jerk",
                       "high_freq_power_fraction", "mean_sq_force", "frac_at_force_limit")
@@ -30,20 +30,40 @@ def _panel_meta(panel: str) -> dict:
             "block": int(exp.get("block", 10))}
 
 
-def panel_data(panel: str, arms: dict[str, str], statistic: str = "mean", seed: int = 0
+def store_path(store: dict | str) -> Path:
+    """An arm's store directory, from its manifest entry."""
+    return Path(store if isinstance(store, str) else store["path"])
+
+
+def arm_runs(store: dict | str) -> tuple[pd.DataFrame, list[int]]:
+    """(episodes of the arm's seeds, seeds it names that the store lacks).
+
+    Only the seeds the command asked for: the store may hold more of the same
+    configuration (an earlier, larger run). A bare path (manifests before seeds were
+    recorded) means every seed stored.
+    """
+    base = store_path(store)
+    if isinstance(store, str):
+        return load_config_dir(base), []
+    present = [s for s in store["seeds"] if (base / f"seed{s}").is_dir()]
+    missing = sorted(set(store["seeds"]) - set(present))
+    return load_seed_dirs([base / f"seed{s}" for s in present]), missing
+
+
+def panel_data(panel: str, arms: dict[str, dict | str], statistic: str = "mean", seed: int = 0
                ) -> tuple[dict, pd.DataFrame]:
     """(curves per arm, summary rows) of one panel; diverged seeds are counted, not averaged."""
     meta = _panel_meta(panel)
     rng = np.random.default_rng(seed)
     curves, rows = {}, []
-    for arm, path in arms.items():
-        runs = load_config_dir(Path(path))
-        if runs.empty:
-            continue
-        ok = runs[runs["status"] == "finished"]
-        bad = sorted(set(runs.loc[runs["status"] != "finished", "seed"]))
-        if ok.empty:
-            rows.append({"panel": panel, "arm": arm, "n_seeds": 0, "excluded_seeds": str(bad)})
+    for arm, store in arms.items():
+        runs, missing = arm_runs(store)
+        done = runs["status"] == "finished" if not runs.empty else None
+        ok = runs[done] if done is not None else runs
+        bad = sorted(set(missing) | (set(runs.loc[~done, "seed"]) if done is not None else set()))
+        if ok.empty:  # a row only where some seed was asked for (and none finished)
+            if bad:
+                rows.append({"panel": panel, "arm": arm, "n_seeds": 0, "excluded_seeds": str(bad)})
             continue
         curves[arm] = {value: learning_curve(ok, rng, block=meta["block"], value=value,
                                              statistic=statistic)
@@ -130,7 +150,7 @@ def _markdown(manifest: dict, data: dict) -> str:
         meta = _panel_meta(panel)
         lines += [f"## {panel}: {meta['title']}", "", f"Paper: {meta['claim']}", ""]
         stores = manifest["panels"][panel]
-        runs = "; ".join(f"{arm} `{Path(path).name}`" for arm, path in stores.items())
+        runs = "; ".join(f"{arm} `{store_path(store).name}`" for arm, store in stores.items())
         lines += [f"Runs: {runs}", ""]
         lines += [f"- {line}" for line in _verdict(table)]
         excluded = [f"{r.arm}: {r.excluded_seeds}" for r in table.itertuples()

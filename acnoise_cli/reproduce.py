@@ -222,9 +222,10 @@ def default_workers(n_seeds: int) -> int:
     return max(1, min(n_seeds, os.cpu_count() or 1))
 
 
-def write_manifest(out_dir: Path, figure: str, panels: dict[str, dict[str, str]],
+def write_manifest(out_dir: Path, figure: str, panels: dict[str, dict[str, dict]],
                    missing: list[str], statistic: str = "mean", x: str = "episode") -> Path:
-    """figure.json: which store paths make up which panel and arm (what `acnoise plot` reads)."""
+    """figure.json: which store path and seeds make up which panel and arm (what `acnoise plot`
+    reads)."""
     path = out_dir / "figure.json"
     manifest = {"figure": figure, "panels": panels, "missing": missing,
                 "statistic": statistic, "x": x}

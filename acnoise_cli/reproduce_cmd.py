@@ -54,8 +54,8 @@ def reproduce(target: str, overrides: list[str], workers: int | None) -> list[Pa
         with parallel_progress([j.label for _, _, j in jobs],
                                [len(j.seeds) * j.episodes for _, _, j in jobs]) as progress:
             run_arms([j for _, _, j in jobs], n_workers, progress)
-    layout: dict[str, dict[str, str]] = {}
+    layout: dict[str, dict[str, dict]] = {}
     for panel, arm, job in jobs:  # the store path follows from the config alone
-        layout.setdefault(panel, {})[arm] = str(store_path(job))
+        layout.setdefault(panel, {})[arm] = {"path": str(store_path(job)), "seeds": job.seeds}
     write_manifest(out_dir, target, layout, missing, top.curve_statistic, top.curve_x)
     return render(out_dir)

@@ -30,6 +30,26 @@ def test_reproduce_fig3b_smoke_writes_figure_and_summaries(cli, tmp_path):
     assert set(manifest["panels"]["fig3b"]) == {"white", "autocorrelated"}
 
 
+def test_reproduce_summarises_only_the_seeds_asked_for(cli, tmp_path):
+    """The store keeps both seeds of an earlier run; a later seeds=1 judges seed 0 alone."""
+    for seeds in ("seeds=2", "seeds=1"):
+        code, _, err = cli("reproduce", "fig3b", "profile=smoke", seeds,
+                           f"results_dir={tmp_path}")
+        assert code == 0, err
+    summary = pd.read_csv(tmp_path / "fig3b" / "summary.csv")
+    assert (summary["n_seeds"] == 1).all()
+    assert len(list((tmp_path / "runs").glob("*/seed1"))) == 2  # still stored, just not asked
+
+    # A seed named in the manifest that the store lacks is reported, not silently dropped.
+    manifest_path = tmp_path / "fig3b" / "figure.json"
+    manifest = json.loads(manifest_path.read_text())
+    manifest["panels"]["fig3b"]["white"]["seeds"] = [0, 7]
+    manifest_path.write_text(json.dumps(manifest))
+    assert cli("plot", str(tmp_path / "fig3b"))[0] == 0
+    summary = pd.read_csv(tmp_path / "fig3b" / "summary.csv").set_index("arm")
+    assert summary.loc["white", "n_seeds"] == 1 and summary.loc["white", "excluded_seeds"] == "[7]"
+
+
 def test_reproduce_fig3_runs_every_panel(cli, tmp_path):
     code, _, err = cli("reproduce", "fig3", "profile=smoke", "seeds=1", "--workers", "1",
                        f"results_dir={tmp_path}")

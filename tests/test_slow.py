@@ -51,11 +51,11 @@ def test_coarse_white_noise_swings_up_and_balances_on_the_quick_profile(cli, tmp
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "known gap (issue #3): at seeds 0-9, fine seed 1 ends in a basin holding the pole still "
-    "(its feedback cancels part of its own autocorrelated noise: force variance 2.8 N² < σ² = 4)"
-    ": fine 111.8 [40.2, 157.1] vs white 172.8 [168.6, 176.2]"))
+    "known gap (issue #3): at seeds 0-9 both arms swing up and balance, but the fine arm ends "
+    "lower (seeds 130-176, white's 170-179): fine 165.2 [155.8, 171.7] vs white 177.3 "
+    "[175.5, 178.4]; with 30 seeds per arm the CIs overlap (README)"))
 def test_fine_step_reaches_the_same_final_performance_on_the_paper_profile(cli, tmp_path):
-    """Paper's second row, derived (δ = 0.01, M = 10, ...), against the first: ~3.5 minutes.
+    """Paper's second row, derived (δ = 0.01, M = 10, ...), against the first: ~6 minutes.
 
     Strict xfail: it records the measured gap, and turns red once the claim holds (then
     drop the mark).
