@@ -130,3 +130,36 @@ def test_actor_warmup_moves_only_the_critic_for_its_first_steps():
             assert np.array_equal(agent.nets.params[:, actor], start[:, actor])
             assert not np.array_equal(agent.nets.params[:, ~actor], before[:, ~actor])
     assert not np.array_equal(agent.nets.params[:, actor], start[:, actor])  # step warmup + 1
+
+
+def test_adam_first_step_moves_every_weight_by_its_step_size_along_its_direction():
+    """Adam's first normalised direction is m̂/(√v̂ + ε) = u/(|u| + ε): each weight moves by
+    its own step size (actor's or critic's), whatever the scale of its ascent direction u."""
+    setup = Setup(dt=0.1, gamma=0.9, lam=0.8, sigma=0.05, M=1, actor_lr=1e-4, critic_lr=1e-2)
+    agents = {opt: BatchedACER(3, 2, setup, [np.random.default_rng(1)], hidden=4, memory=50,
+                               window=3, updates_per_step=1, optimizer=opt)
+              for opt in ("sgd", "adam")}
+    moves = {}
+    for opt, agent in agents.items():
+        rng = np.random.default_rng(0)
+        obs, before = rng.normal(size=(1, 3)), agent.nets.params.copy()
+        agent.learn(agent.act(obs, 0.05 * rng.normal(size=(1, 2))), np.ones(1),
+                    rng.normal(size=(1, 3)), np.array([False]))
+        moves[opt] = (agent.nets.params - before)[0]
+    actor = agents["adam"].nets.layout.actor_mask()
+    moved = np.abs(moves["sgd"]) > 0
+    assert moved[actor].any() and moved[~actor].any()
+    step = np.where(actor, 1e-4, 1e-2)
+    u = moves["sgd"] / step  # the plain step is step · u
+    np.testing.assert_allclose(moves["adam"], step * u / (np.abs(u) + 1e-8), rtol=1e-9)
+    clear = np.abs(u) > 1e-4  # directions well above ε: the move is the step size itself
+    assert clear[actor].sum() > 5 and clear[~actor].sum() > 5
+    assert (np.abs(moves["adam"][clear]) > 0.9999 * step[clear]).all()
+    with pytest.raises(ValueError, match="optimizer='rmsprop' is invalid; valid: sgd, adam"):
+        BatchedACER(3, 2, setup, [np.random.default_rng(1)], optimizer="rmsprop")
+
+
+def test_resume_with_adam_is_bit_identical(assert_resume_is_bit_identical):
+    """The moments and the step count are part of the checkpoint."""
+    assert_resume_is_bit_identical(["algo=acer", "algo.optimizer=adam", "dt=0.1",
+                                    "algo.memory=500"], steps=120)

@@ -51,6 +51,7 @@ def test_plot_noise_out_option_and_power_override(cli, tmp_path):
     ["config", "dt=["], ["plot-noise", "power=-1"], ["plot-noise", "white=[{dt: 0}]"],
     ["train", "device=cuda"], ["train", "task=walker", "dt=0.029"],
     ["train", "algo=acer", "algo.actor_out_init=-1"], ["train", "algo.hidden=x"],
+    ["train", "algo=acer", "algo.optimizer=rmsprop"],
 ])
 def test_bad_input_exits_2_with_one_line(cli, args, tmp_path):
     code, out, err = cli(*args, f"results_dir={tmp_path / 'r'}")

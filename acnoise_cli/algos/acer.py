@@ -12,6 +12,12 @@ stored trajectory for up to `window` steps (not past an episode's end), and form
 
 (ρ_i in the update may have its own bound, `start_truncation`; by default b as the traces.)
 
+`optimizer=adam` replaces the plain steps β ρ_i D_i ∇ by Adam's (Kingma & Ba 2015) on the
+same ascent directions, per agent and parameter: each weight moves by about β times the
+sign-consistency of its recent directions, whatever their scale. The paper's ref. [5]
+computes its step sizes autonomously; with plain steps the right β depends on 1/σ² and the
+reward scale (README: what one step moves on the gait walker).
+
 The density is N(g(s), σ²I) whatever the noise process (paper Sec. III-B). For
 autocorrelated noise this is the marginal law of each action: it ignores that ξ_t is
 correlated with ξ_{t−1}, …, so the ratios treat consecutive actions of a stored trajectory
@@ -45,6 +51,29 @@ class _Uniforms:
         return self._buf[:, self._pos - 1]
 
 
+_OPTIMIZERS = ("sgd", "adam")
+
+
+class _Adam:
+    """Adam's normalised directions m̂ / (√v̂ + ε), one moment pair per agent and parameter."""
+
+    def __init__(self, shape: tuple[int, int], beta1: float = 0.9, beta2: float = 0.999,
+                 eps: float = 1e-8):
+        self.m, self.v = np.zeros(shape), np.zeros(shape)
+        self.t = 0
+        self._b1, self._b2, self._eps = beta1, beta2, eps
+
+    def normalised(self, direction: np.ndarray) -> np.ndarray:
+        self.t += 1
+        self.m *= self._b1
+        self.m += (1 - self._b1) * direction
+        self.v *= self._b2
+        self.v += (1 - self._b2) * direction * direction
+        m_hat = self.m / (1 - self._b1**self.t)
+        v_hat = self.v / (1 - self._b2**self.t)
+        return m_hat / (np.sqrt(v_hat) + self._eps)
+
+
 class BatchedACER:
     """B agents' actor g(s; θ) and critic V(s; w), learning from their own replay memories."""
 
@@ -53,7 +82,8 @@ class BatchedACER:
                  action_bound: float | None = None, memory: int = 100_000, window: int = 10,
                  truncation: float = 5.0, updates_per_step: int = 1, squash_mean: bool = False,
                  pullback: float = 1.0, actor_out_init: float = _OUT_SCALE,
-                 actor_warmup_steps: int = 0, start_truncation: float | None = None):
+                 actor_warmup_steps: int = 0, start_truncation: float | None = None,
+                 optimizer: str = "sgd"):
         if squash_mean:
             raise ValueError("acer keeps the mean linear: squash_mean=true is not supported")
         if setup.actor_lr is None or setup.critic_lr is None:
@@ -68,6 +98,8 @@ class BatchedACER:
         if actor_out_init < 0 or actor_warmup_steps < 0:
             raise ValueError(f"actor_out_init={actor_out_init}, actor_warmup_steps="
                              f"{actor_warmup_steps}: expected both ≥ 0")
+        if optimizer not in _OPTIMIZERS:
+            raise ValueError(f"optimizer={optimizer!r} is invalid; valid: {', '.join(_OPTIMIZERS)}")
         self.setup, self.n_agents = setup, len(rngs)
         init_rngs, sample_rngs = zip(*(rng.spawn(2) for rng in rngs), strict=True)
         layout = Layout(obs_dim, hidden, action_dim)
@@ -87,6 +119,7 @@ class BatchedACER:
         self._pullback = pullback
         self._pullback_step = pullback * np.where(layout.actor_mask(), setup.actor_lr, 0.0)
         self._updates = updates_per_step
+        self._adam = _Adam(params.shape) if optimizer == "adam" else None
         self._uniform = _Uniforms(list(sample_rngs))
         n, cap = self.n_agents, memory
         self.mem = {"obs": np.zeros((n, cap, obs_dim)), "next_obs": np.zeros((n, cap, obs_dim)),
@@ -144,8 +177,11 @@ class BatchedACER:
         grad = self.nets.gradient(obs0, hidden0, (action0 - g0) * self._inv_var)
         # During the warm-up (the first actor_warmup_steps steps) only the critic learns.
         warming_up = self.steps_stored <= self._warmup
-        self.nets.params += scale[:, None] * ((self._critic_step if warming_up
-                                               else self._step_size) * grad)
+        step_size = self._critic_step if warming_up else self._step_size
+        direction = scale[:, None] * grad
+        if self._adam is not None:
+            direction = self._adam.normalised(direction)
+        self.nets.params += step_size * direction
         if self._bound is not None and self._pullback and not warming_up:
             self.nets.pull_back(obs0, hidden0, g0, self._bound, self._pullback_step)
 
