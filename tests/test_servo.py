@@ -149,6 +149,25 @@ def test_bad_gaits_are_clear_errors():
             make_batch_env(cfg.task, setup, rng)
 
 
+def test_the_humanoid_stands_with_a_zero_action():
+    # Its servos hold the standing pose (soles on the floor, centre of mass over the ankles):
+    # no drop at reset, no fall in 12 s. Measured over 10 seeds: the torso stays within
+    # 1.2 mm of its reset height (1.2846 m) and tilts < 0.05 rad; the old pose dropped from
+    # 1.5 m and toppled below 0.9 m in ~2 s. 5 mm and 0.1 rad leave room for float rounding
+    # elsewhere and catch both.
+    env = ServoWalkerBatch("humanoid", 0.03, [np.random.default_rng(k) for k in range(3)],
+                           duration=12.0, reward_factor=1.0)
+    obs = env.reset()
+    start = obs[:, 0].copy()  # torso height at reset
+    np.testing.assert_allclose(start, 1.284, atol=0.005)
+    for _ in range(env.max_steps):
+        obs, _, term, trunc = env.step(np.zeros((3, 21)))
+        assert not term.any()
+        np.testing.assert_allclose(obs[:, 0], start, atol=0.005)
+        assert (obs[:, 3] > np.cos(0.1)).all()  # the torso's up axis stays near vertical
+    assert trunc.all()
+
+
 @pytest.mark.parametrize("task, inputs", [("walker", 18), ("humanoid", 52)])
 def test_walker_and_humanoid_have_no_gait(task, inputs):
     cfg = compose_config([f"task={task}"])

@@ -26,7 +26,27 @@ walker cannot spin), times the reward factor δ/δref (eq. 30, δref = 0.03 s). 
 torso centre below the robot's fall height — ends the episode with the unscaled
 `fall_penalty`. The alive bonus (1 per 0.03 s, as gymnasium's Walker2d gives 1 per step)
 is what makes not falling worth learning: without it a robot that dives forward earns a
-positive return. Held in its standing pose, the walker stands; the humanoid topples in ~2 s.
+positive return. Held in its standing pose (zero action), either robot stands for the 12 s.
+
+Standing pose q0 (`standing_qpos`). The walker's is dm_control's `qpos0`. The humanoid's
+`qpos0` (the model as drawn: straight legs, arms forward) hangs its soles 0.214 m above the
+floor with the centre of mass 2.1 cm ahead of the ankle axes. Held there, it dropped, landed
+and toppled forward in 60–64 steps (1.8–1.9 s), in all 10 seeds; lowered onto the floor, the
+same, at a 1 ms timestep or with any integrator too. Loaded, the body sags forward at its
+joints, and the ankle servos (200 N·m/rad, 20 N·m each) are little stiffer than gravity's
+pull: settled quasi-statically (heavy joint damping), it crept forward until both ankles
+saturated, the centre of mass 13 cm ahead of them, so there was no pose to stand in. So the
+humanoid's q0 leans the drawn pose back by HUMANOID_LEAN = 0.027 rad (1.5°) at the ankles
+(root pitched back, ankles bent so the soles are level), which puts the unloaded centre of
+mass over the ankle axes, and lowers it until the soles touch the floor (torso at 1.285 m).
+Loaded, it settles with the centre of mass 1.4 cm ahead of the ankles, 1.5 N·m on each.
+With a zero action it stands in 10 of 10 seeds, the torso within 0.5 mm of 1.284 m over the
+12 s; leans of 0.020–0.035 rad all do (0.0175: 5 of 10; 0.015 and 0.04: none). Stiffer
+servos (saturating 0.05 rad or less from the set-point) stand too, but fall sooner under
+set-point noise. With the paper's white set-point noise (σ 0.05 rad, seeds 0–9 × 5
+episodes) the untrained humanoid still falls, after 83.6 steps (2.5 s) on average, backward
+in 49 of 50 (before: 59.3 steps, all forward). No one group of servos does it: noise on the
+ankle pitch servos alone fells it after 194 steps, on all the others after 88.
 
 Reference gait (`gait`, optional; as in the paper's ref. [5], the policy's output is added
 to a periodic reference gait). With a gait the set-point becomes
@@ -65,6 +85,7 @@ ACTION_SCALE = 1.0  # rad of set-point offset per unit of action
 SATURATION_ERROR = 0.1  # rad: a servo this far from its set-point delivers its full torque
 SPIN_COST = 0.1
 INIT_NOISE = 0.01  # half-width of the uniform perturbation of the standing pose (rad, rad/s)
+HUMANOID_LEAN = 0.027  # rad: the humanoid's standing pose leans back this much (module doc)
 
 
 @dataclass(frozen=True)
@@ -74,11 +95,16 @@ class Robot:
     xml: str
     fall_height: float  # m: torso centre below this counts as fallen
     planar: bool  # True: no yaw, no spin cost
+    # Free-root robots only (see standing_qpos): the standing pose leans back this much [rad]
+    # at these ankle joints, soles level, and is lowered onto the floor. Empty: qpos0 as is.
+    lean: float = 0.0
+    ankles: tuple[str, ...] = ()
 
 
 ROBOTS = {
     "walker": Robot("walker.xml", fall_height=0.8, planar=True),
-    "humanoid": Robot("humanoid.xml", fall_height=0.9, planar=False),
+    "humanoid": Robot("humanoid.xml", fall_height=0.9, planar=False, lean=HUMANOID_LEAN,
+                      ankles=("right_ankle_y", "left_ankle_y")),
 }
 
 
@@ -126,6 +152,34 @@ class Gait:
         return np.array([np.sin(angle), np.cos(angle)])
 
 
+def standing_qpos(model, robot: Robot) -> np.ndarray:
+    """The standing pose q0 (model.nq,): `model.qpos0`, and for a robot with `ankles` (and
+    a free root joint first) its root pitched back by `robot.lean`, each ankle bent so its
+    foot's sole is level, and the root lowered until the lowest geom touches the floor (see
+    module doc)."""
+    import mujoco
+
+    q = model.qpos0.copy()
+    if not robot.ankles:
+        return q
+    d = mujoco.MjData(model)
+    half = -robot.lean / 2  # a rotation about the world y axis by −lean: the top moves back
+    q[3:7] = [np.cos(half), 0.0, np.sin(half), 0.0]
+    d.qpos[:] = q
+    mujoco.mj_kinematics(model, d)
+    for name in robot.ankles:  # the ankle's hinge is its foot's pitch axis
+        joint = model.joint(name)
+        foot = d.xmat[joint.bodyid[0]].reshape(3, 3)
+        q[model.jnt_qposadr[joint.id]] -= np.arctan2(-foot[2, 0], foot[2, 2])
+    d.qpos[:] = q
+    mujoco.mj_kinematics(model, d)
+    floor = model.geom("floor").id
+    body = [g for g in range(model.ngeom) if model.geom_bodyid[g] != 0]
+    fromto = np.zeros(6)
+    q[2] -= min(mujoco.mj_geomDistance(model, d, floor, g, 1.0, fromto) for g in body)
+    return q
+
+
 def servo_model(robot: Robot):
     """The robot's MjModel with every motor replaced by a position servo (see module doc)."""
     import mujoco
@@ -165,7 +219,8 @@ class ServoWalkerBatch(MujocoBatchState):
         m = self.model
         joints = m.actuator_trnid[:, 0]
         self._qadr = m.jnt_qposadr[joints]
-        self._pose = m.qpos0[self._qadr].copy()  # the standing pose q0 of the servoed joints
+        self._stand = standing_qpos(m, self.robot)
+        self._pose = self._stand[self._qadr].copy()  # the standing pose q0 of the servos
         self._lo, self._hi = m.jnt_range[joints, 0], m.jnt_range[joints, 1]
         self._torso = m.body("torso").id
         self._vel_adr = m.sensor_adr[m.sensor("torso_subtreelinvel").id]
@@ -209,6 +264,7 @@ class ServoWalkerBatch(MujocoBatchState):
         for k in rows:
             d, rng = self.datas[k], self.rngs[k]
             mujoco.mj_resetData(self.model, d)
+            d.qpos[:] = self._stand
             d.qpos[self._qadr] += rng.uniform(-INIT_NOISE, INIT_NOISE, self.action_dim)
             d.qvel[:] = rng.uniform(-INIT_NOISE, INIT_NOISE, self.model.nv)
             d.ctrl[:] = d.qpos[self._qadr]  # the servos start by holding the pose they are in

@@ -1,5 +1,8 @@
 # Humanoid walking (paper Sec. V-D, Bioloid): dm_control's humanoid driven by position servos
-# (acnoise_cli/envs/servo.py: model, servo gains, reward).
+# (acnoise_cli/envs/servo.py: model, servo gains, standing pose, reward). Its standing pose
+# leans dm_control's drawn pose back 0.027 rad at the ankles, soles on the floor: with a zero
+# action it stands the whole 12 s (10 of 10 seeds, torso height within 0.5 mm); with white
+# set-point noise σ 0.05 (below), untrained, it falls after 84 steps (2.5 s) on average.
 name: humanoid
 reference:          # the paper's "in [5]" row
   dt: 0.03
