@@ -103,18 +103,15 @@ def test_half_cheetah_both_arms_learn_to_run_on_the_quick_profile(cli, tmp_path,
     assert trained[1] > untrained[2] and trained[1] > 0, (trained, untrained)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "known gap (issue #5): bimodal, 4/10 seeds stand 12 s but 5/10 fall within 1.6 s; final "
-    "length 211 [105.5, 318] vs untrained 91 [76.1, 105.8]"))
 def test_walker_learns_to_stay_up_longer_on_the_quick_profile(cli, tmp_path):
     """Fig. 3c's white arm on `task=walker` (servos, δ = 0.03), 200 episodes: ~3 minutes.
 
     Not yet walking (forward speed stays ~0): this checks the part that is learned, that
     episodes last longer than the untrained policy's (which falls within ~3 s under its
     noise). The trained arm's 95 % CI of final episode length lies above the untrained one's.
-    It did with the numpy tanh (291 [183, 397]); with the compiled tanh the seeds split into
-    those that stand and those that fall sooner than untrained, and the CI's lower end
-    misses by 0.3 steps. Strict xfail: it turns red once the claim holds again.
+    Measured with Fig. 3c's Adam steps: 293 [253, 335] against 91 [76, 106]; with plain
+    steps (actor 5e-5) the seeds split into those that stand and those that fall sooner than
+    untrained (211 [106, 318]), and this failed.
     """
     arm = "white"
     from acnoise_cli.config import compose_config, effective_setup
