@@ -178,10 +178,10 @@ class BatchedACER:
         # During the warm-up (the first actor_warmup_steps steps) only the critic learns.
         warming_up = self.steps_stored <= self._warmup
         step_size = self._critic_step if warming_up else self._step_size
-        direction = scale[:, None] * grad
-        if self._adam is not None:
-            direction = self._adam.normalised(direction)
-        self.nets.params += step_size * direction
+        if self._adam is None:  # this order of products keeps plain steps' numbers as before
+            self.nets.params += scale[:, None] * (step_size * grad)
+        else:
+            self.nets.params += step_size * self._adam.normalised(scale[:, None] * grad)
         if self._bound is not None and self._pullback and not warming_up:
             self.nets.pull_back(obs0, hidden0, g0, self._bound, self._pullback_step)
 
