@@ -57,10 +57,12 @@ def panel_data(panel: str, arms: dict[str, dict | str], statistic: str = "mean",
     rng = np.random.default_rng(seed)
     curves, rows = {}, []
     for arm, store in arms.items():
-        runs, missing = arm_runs(store)
-        done = runs["status"] == "finished" if not runs.empty else None
-        ok = runs[done] if done is not None else runs
-        bad = sorted(set(missing) | (set(runs.loc[~done, "seed"]) if done is not None else set()))
+        ok, missing = arm_runs(store)
+        bad = set(missing)
+        if not ok.empty:
+            bad |= set(ok.loc[ok["status"] != "finished", "seed"])
+            ok = ok[ok["status"] == "finished"]
+        bad = sorted(bad)
         if ok.empty:  # a row only where some seed was asked for (and none finished)
             if bad:
                 rows.append({"panel": panel, "arm": arm, "n_seeds": 0, "excluded_seeds": str(bad)})
