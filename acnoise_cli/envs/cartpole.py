@@ -111,10 +111,6 @@ def _finite(name: str, value: object, *, positive: bool = False) -> float:
     return float(value)
 
 
-def _positive_finite(name: str, value: object) -> float:
-    return _finite(name, value, positive=True)
-
-
 def _whole_multiple(name: str, value: float, base_name: str, base: float) -> int:
     """value / base as an int ≥ 1, or ValueError naming the nearest valid values."""
     ratio = value / base
@@ -213,15 +209,15 @@ class CartPoleSwingUpBatch:
             raise ValueError(f"n_envs={n_envs!r} is invalid; expected an integer ≥ 1") from None
         if n_envs < 1:
             raise ValueError(f"n_envs={n_envs} is invalid; expected an integer ≥ 1")
-        self.physics_dt = _positive_finite("physics_dt", physics_dt)
-        self.dt = _positive_finite("dt", dt)
+        self.physics_dt = _finite("physics_dt", physics_dt, positive=True)
+        self.dt = _finite("dt", dt, positive=True)
         self.n_substeps = _whole_multiple("dt", self.dt, "physics_dt", self.physics_dt)
-        duration = _positive_finite("duration", duration)
+        duration = _finite("duration", duration, positive=True)
         self.max_steps = _whole_multiple("duration", duration, "dt", self.dt)
         self.duration = self.max_steps * self.dt
         if reward_factor is None:
             reward_factor = self.dt / REFERENCE_DT
-        self.reward_factor = _positive_finite("reward_factor", reward_factor)
+        self.reward_factor = _finite("reward_factor", reward_factor, positive=True)
         self.n_envs = n_envs
         self.rngs = row_generators(rngs, n_envs)
         self.obs_dim, self.action_dim = OBS_DIM, ACTION_DIM
