@@ -43,7 +43,8 @@ def reproduce(target: str, overrides: list[str], workers: int | None) -> list[Pa
         console.print(f"[yellow]{name}: skipped — {'; '.join(missing_parts(name))}[/yellow]")
     panels = [build_panel(n, overrides) for n in runnable]  # validates before any training
     jobs = [(p.name, arm, job) for p in panels for arm, job in p.arms.items()]
-    top = compose_config(overrides)
+    # A panel's own config: an override only its algorithm knows (algo.optimizer=...) is valid.
+    top = panels[0].cfg if panels else compose_config(overrides)
     results_dir = Path(top.results_dir)
     out_dir = results_dir / target
     if uses_hydra_launcher(overrides):  # e.g. a SLURM cluster: Hydra runs the arms as jobs

@@ -57,13 +57,15 @@ def test_paper_tables_for_the_other_tasks():
     # Step sizes tuned here (the paper's β = 1e-5 barely moved these networks in 100 episodes).
     assert (cheetah.setup.actor_lr, cheetah.setup.critic_lr) == (1e-4, 1e-3)
     # The paper's Bioloid σ 10 and 7 (M 3), ÷ 200 onto set-point radians; γ .99, λ .9, δ .03.
-    for task in ("humanoid", "walker"):
-        white, auto = (effective_setup(
-            compose_config(arm_overrides("fig3c", arm, [f"task={task}"])))
+    # fig3c_gait: the same arms on the walker with its reference gait.
+    for panel, extra in (("fig3c", ["task=humanoid"]), ("fig3c", ["task=walker"]),
+                         ("fig3c_gait", [])):
+        white, auto = (effective_setup(compose_config(arm_overrides(panel, arm, extra)))
                        for arm in ("white", "autocorrelated"))
         assert (white.setup.dt, white.setup.sigma, white.setup.M) == (0.03, 0.05, 1)
         assert (auto.setup.dt, auto.setup.sigma, auto.setup.M) == (0.03, 0.035, 3)
         assert (white.setup.gamma, white.setup.lam) == (0.99, 0.9)
+    assert compose_config(["experiment=fig3c_gait"]).task.env.gait.period == 1.542
 
 
 def test_other_noise_kinds_match_the_reference_power():

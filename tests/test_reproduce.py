@@ -114,3 +114,13 @@ def test_split_arms_give_the_same_numbers_as_one_process(cli, tmp_path):
     one, three = (load(tmp_path / d).sort_values(["dt", "seed", "episode"])["return"]
                   .to_numpy() for d in ("one", "three"))
     assert len(one) == 2 * 3 * 3 and (one == three).all()
+
+
+def test_reproduce_takes_overrides_only_the_panels_algorithm_knows(cli, tmp_path):
+    """`algo.optimizer` exists for ACER (Fig. 3c's), not for the default actor-critic."""
+    code, _, err = cli("reproduce", "fig3c_gait", "profile=smoke", "seeds=1", "--workers", "1",
+                       "algo.optimizer=sgd", "algo.updates_per_step=0", f"results_dir={tmp_path}")
+    assert code == 0, err
+    (config,) = (tmp_path / "runs").glob("*-white-*/seed0/config.yaml")
+    text = config.read_text()
+    assert "optimizer: sgd" in text and "updates_per_step: 0" in text and "gait:" in text

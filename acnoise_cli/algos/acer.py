@@ -21,7 +21,9 @@ reward scale (README: what one step moves on the gait walker).
 The density is N(g(s), σ²I) whatever the noise process (paper Sec. III-B). For
 autocorrelated noise this is the marginal law of each action: it ignores that ξ_t is
 correlated with ξ_{t−1}, …, so the ratios treat consecutive actions of a stored trajectory
-as independent draws, as the paper does.
+as independent draws, as the paper does; and that s_t already shows the effect of ξ_{t−1},
+which shares M − 1 of its terms with ξ_t, so a critic V(s) errs in ways correlated with ξ_t
+(README: Algorithms).
 """
 
 from __future__ import annotations

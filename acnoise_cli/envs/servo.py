@@ -67,8 +67,8 @@ random gaits, T 0.6–1.6 s, 3 starts each, 10 s, ranked by distance walked, the
 of hill-climbing on the distance walked in 12 s under white set-point noise σ 0.05 rad
 (10 starts), rounded to 3 decimals. Played through this env with zero action (10 seeds ×
 10 episodes): 0.77 m/s, never falls; plus white noise σ 0.05: 0.70 m/s, 30 % of episodes
-fall; plus σ 0.035, M 3: 0.71 m/s, 31 % fall. ACER's correction (Fig. 3c's settings) has
-so far made it worse, not better (README).
+fall; plus σ 0.035, M 3: 0.71 m/s, 31 % fall. What ACER's correction does to it:
+conf/experiment/fig3c_gait.yaml and the README.
 """
 
 from __future__ import annotations
