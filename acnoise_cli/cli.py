@@ -72,8 +72,8 @@ def _train_job(cfg) -> None:
 
 @app.command("reproduce")
 def reproduce_cmd(
-    figure: Annotated[str | None, typer.Argument(help="fig3, or one panel: fig3a, fig3b, fig3c",
-                                                 show_default=False)] = None,
+    figure: Annotated[str | None, typer.Argument(
+        help="fig3, or one panel: fig3a, fig3b, fig3c, fig3c_gait", show_default=False)] = None,
     overrides: Overrides = None,
     list_: Annotated[bool, typer.Option("--list", help="Name the figures and panels.")] = False,
     workers: Annotated[int | None, typer.Option(
@@ -93,6 +93,8 @@ def reproduce_cmd(
     * `acnoise reproduce fig3b profile=paper` — Cart-Pole at the paper's scale
 
     * `acnoise reproduce fig3c task=walker` — Fig. 3c on the planar walker
+
+    * `acnoise reproduce fig3c_gait` — its arms on the walker with a reference gait
 
     * `acnoise reproduce fig3b profile=smoke results_dir=/tmp/r`
 

@@ -87,10 +87,17 @@ def arm_config(cfg: DictConfig) -> DictConfig:
 
 
 def build_panel(name: str, overrides: list[str]) -> Panel:
-    """Compose the panel and each arm (the arm's overrides, then the user's), validated."""
-    cfg = compose_config([f"experiment={name}", *overrides])
-    arms = {arm: plan(compose_config(arm_overrides(name, arm, overrides)))
-            for arm in cfg.experiment.arms}
+    """Compose the panel and each arm (the arm's overrides, then the user's), validated.
+
+    A bad override is reported with the panel's name: with `fig3`, one panel may take an
+    override that another's algorithm does not know.
+    """
+    try:
+        cfg = compose_config([f"experiment={name}", *overrides])
+        arms = {arm: plan(compose_config(arm_overrides(name, arm, overrides)))
+                for arm in cfg.experiment.arms}
+    except UserError as err:
+        raise UserError(f"{name}: {err}") from None
     return Panel(name, cfg, arms)
 
 

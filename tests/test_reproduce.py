@@ -124,3 +124,9 @@ def test_reproduce_takes_overrides_only_the_panels_algorithm_knows(cli, tmp_path
     (config,) = (tmp_path / "runs").glob("*-white-*/seed0/config.yaml")
     text = config.read_text()
     assert "optimizer: sgd" in text and "updates_per_step: 0" in text and "gait:" in text
+
+    # With fig3, Cart-Pole's actor-critic has no optimizer: the error names the panel.
+    code, _, err = cli("reproduce", "fig3", "profile=smoke", "algo.optimizer=sgd",
+                       f"results_dir={tmp_path / 'other'}")
+    assert code == 2 and "fig3b: unknown setting 'algo.optimizer'" in err
+    assert not (tmp_path / "other" / "runs").exists()
