@@ -15,7 +15,7 @@ updates_per_step: 1
 squash_mean: false
 pullback: 1.0       # as in actor_critic: pulls a mean outside the actuator range back
 optimizer: sgd      # sgd: steps β ρ D ∇ as in the paper; adam: Adam's on the same directions (Fig. 3c)
-# Tried on task=walker_gait (README), not used by any preset:
+# Tried on task=walker_gait (README); experiment=fig3c_gait uses the warm-up:
 actor_out_init: 0.1      # actor's output weights ~ U(±x/√H); 0: g(s) = 0 at the start
 actor_warmup_steps: 0    # only the critic learns for the first N stored steps
 start_truncation: null   # own bound on ρ_i of the update; null = truncation
