@@ -119,6 +119,25 @@ class NoiseProcess(ABC):
         _check_positive("dt", float(dt))
         return dt * self.sigma**2 * self.correlation_sum()
 
+    # A process with a finite state splits the next ξ_t into a part its state predicts and
+    # a fresh draw independent of everything before; an agent may condition on the state
+    # (runner: algo.condition_on_noise). Processes without one keep these defaults.
+    has_state = False
+
+    @property
+    def state_size(self) -> int:
+        """State features per row."""
+        raise ValueError(f"{self.kind} noise has no finite state to condition on; valid: "
+                         f"{', '.join(k for k, c in NOISE_KINDS.items() if c.has_state)}")
+
+    def state(self) -> tuple[np.ndarray, np.ndarray]:
+        """(features (n_envs, state_size), each of unit variance; E[next ξ | state])."""
+        raise NotImplementedError
+
+    def fresh_std(self) -> float:
+        """Std of the next ξ_t less its predicted part, per dimension."""
+        raise NotImplementedError
+
     def _rows(self, mask: np.ndarray | None) -> np.ndarray:
         if mask is None:
             return self._all_rows
@@ -139,6 +158,7 @@ class MovingAverageNoise(NoiseProcess):
     """ξ_t = Σ_{j<M} ζ_{t−j}, ζ ~ N(0, σ²/M) i.i.d. (eq. 4–5); M = 1 is white noise."""
 
     kind = "moving_average"
+    has_state = True
 
     def __init__(self, sigma: float, M: int, shape: tuple[int, int], rng: RngLike):
         if isinstance(M, bool) or int(M) != M or M < 1:
@@ -168,6 +188,20 @@ class MovingAverageNoise(NoiseProcess):
 
     def correlation_sum(self) -> float:
         return float(self.M)  # ρ_k = (M − |k|)/M for |k| < M
+
+    @property
+    def state_size(self) -> int:
+        return (self.M - 1) * self.shape[1]
+
+    def state(self) -> tuple[np.ndarray, np.ndarray]:
+        """The M − 1 past ζ oldest first, ÷ their std, flattened per row; and their sum."""
+        oldest_first = np.roll(self._past, -self._oldest, axis=1) if self.M > 1 else self._past
+        scale = self._zeta_scale()
+        features = oldest_first.reshape(self.shape[0], -1) * (1 / scale if scale else 0.0)
+        return features, self._past.sum(axis=1)
+
+    def fresh_std(self) -> float:
+        return self._zeta_scale()
 
     def stream(self) -> tuple[np.ndarray, int, np.ndarray, int, float]:
         """What a compiled loop needs to draw the next samples itself (`fused_loop`):
@@ -205,6 +239,7 @@ class AR1Noise(NoiseProcess):
     """ξ_t = α ξ_{t−1} + √(1−α²) σ ε_t, as in ACERAC; stationary std σ for any α ∈ [0, 1)."""
 
     kind = "ar1"
+    has_state = True
 
     def __init__(self, sigma: float, alpha: float, shape: tuple[int, int], rng: RngLike):
         if not 0.0 <= alpha < 1.0:
@@ -228,6 +263,17 @@ class AR1Noise(NoiseProcess):
 
     def correlation_sum(self) -> float:
         return (1 + self.alpha) / (1 - self.alpha)
+
+    @property
+    def state_size(self) -> int:
+        return self.shape[1]
+
+    def state(self) -> tuple[np.ndarray, np.ndarray]:
+        """ξ_{t−1} ÷ σ, and α ξ_{t−1}."""
+        return self._prev * (1 / self.sigma if self.sigma else 0.0), self.alpha * self._prev
+
+    def fresh_std(self) -> float:
+        return math.sqrt(1 - self.alpha**2) * self.sigma
 
     def _params(self) -> str:
         return f", alpha={self.alpha:g}"

@@ -17,6 +17,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from . import snapshot
 from .algos import make_agent
+from .conditioning import NoiseConditioning, Unconditioned
 from .config import Effective, budget_episodes, effective_setup, noise_spec, seed_list
 from .envs import make_batch_env
 from .episode_stats import EpisodeStats
@@ -71,10 +72,22 @@ _NO_LIMIT = 1 << 62
 _SETUP_KEYS = ("name", "gamma", "lam", "actor_lr", "critic_lr")
 
 
-def _make_agent(cfg: DictConfig, eff: Effective, env, rngs: list[np.random.Generator]):
-    options = {k: v for k, v in cfg.algo.items() if k not in _SETUP_KEYS}
-    return make_agent(cfg.algo.name, env.obs_dim, env.action_dim, eff.setup, rngs,
-                      action_bound=env.action_limit, **options)
+def _make_noise(cfg: DictConfig, eff: Effective, env, rngs: list[np.random.Generator]):
+    kind, params = noise_spec(cfg, eff.setup)
+    return make_noise(kind, eff.setup.sigma, (len(rngs), env.action_dim), rngs, **params)
+
+
+def _noise_view(cfg: DictConfig, noise) -> NoiseConditioning | Unconditioned:
+    return NoiseConditioning(noise) if cfg.algo.get("condition_on_noise") else Unconditioned()
+
+
+def _make_agent(cfg: DictConfig, eff: Effective, env, rngs: list[np.random.Generator],
+                view: NoiseConditioning | Unconditioned):
+    options = {k: v for k, v in cfg.algo.items()
+               if k not in _SETUP_KEYS and k != "condition_on_noise"}
+    return make_agent(cfg.algo.name, env.obs_dim + view.extra_inputs, env.action_dim,
+                      eff.setup, rngs, action_bound=env.action_limit,
+                      **options, **view.agent_options())
 
 
 class BatchTrainer:
@@ -86,10 +99,9 @@ class BatchTrainer:
         gens = [seed_generators(s) for s in seeds]
         env_rngs, noise_rngs, agent_rngs = (list(g) for g in zip(*gens, strict=True))
         self.env = make_batch_env(cfg.task, eff.setup, env_rngs)
-        kind, params = noise_spec(cfg, eff.setup)
-        self.noise = make_noise(kind, eff.setup.sigma, (len(seeds), self.env.action_dim),
-                                noise_rngs, **params)
-        self.agent = _make_agent(cfg, eff, self.env, agent_rngs)
+        self.noise = _make_noise(cfg, eff, self.env, noise_rngs)
+        self._view = _noise_view(cfg, self.noise)
+        self.agent = _make_agent(cfg, eff, self.env, agent_rngs, self._view)
         self.stats = EpisodeStats(len(seeds), self.env.action_dim, self.env.max_steps,
                                   self.env.force_limit)
         self.loop = SimpleNamespace(
@@ -123,10 +135,12 @@ class BatchTrainer:
     def _generic_step(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """One step of every agent through the env, noise and agent objects' own methods."""
         loop = self.loop
-        action = self.agent.act(loop.obs, self.noise.sample())
+        inputs, predicted = self._view.inputs(loop.obs)
+        action = self.agent.act(inputs, self.noise.sample())
         next_obs, reward, terminated, truncated = self.env.step(action)
         loop.obs = next_obs * self._scale
-        td = self.agent.learn(action, reward, loop.obs, terminated)
+        td = self.agent.learn(action - predicted, reward, self._view.inputs(loop.obs)[0],
+                              terminated)
         self.stats.add(action, self.env.applied_force, reward)
         loop.steps += 1
         return terminated, truncated, td
@@ -258,8 +272,9 @@ def plan(cfg: DictConfig) -> Plan:
     eff = effective_setup(cfg)
     seeds, episodes = seed_list(cfg), budget_episodes(cfg)
     # Build one env and agent: bad dt or algorithm options fail here, before any writing.
-    env = make_batch_env(cfg.task, eff.setup, [np.random.default_rng(0)])
-    _make_agent(cfg, eff, env, [np.random.default_rng(0)])
+    rngs = [np.random.default_rng(0)]
+    env = make_batch_env(cfg.task, eff.setup, rngs)
+    _make_agent(cfg, eff, env, rngs, _noise_view(cfg, _make_noise(cfg, eff, env, rngs)))
     check_writable(cfg.results_dir)
     return Plan(cfg, eff, seeds, episodes)
 

@@ -163,3 +163,45 @@ def test_resume_with_adam_is_bit_identical(assert_resume_is_bit_identical):
     """The moments and the step count are part of the checkpoint."""
     assert_resume_is_bit_identical(["algo=acer", "algo.optimizer=adam", "dt=0.1",
                                     "algo.memory=500"], steps=120)
+
+
+def trained(overrides: list[str], steps: int):
+    from acnoise_cli.runner import BatchTrainer
+
+    cfg = compose_config(["algo=acer", "dt=0.1", "algo.memory=500", *overrides])
+    trainer = BatchTrainer(cfg, effective_setup(cfg), [0, 1], episodes=3)
+    for _ in range(steps):
+        trainer.step()
+    return trainer
+
+
+def test_conditioning_on_white_noise_changes_nothing():
+    """White noise has no state: the option must leave every number as it was."""
+    plain = trained(["policy=white"], 150)
+    conditioned = trained(["policy=white", "algo.condition_on_noise=true"], 150)
+    assert plain.loop.returns == conditioned.loop.returns
+    np.testing.assert_array_equal(plain.agent.nets.params, conditioned.agent.nets.params)
+
+
+def test_conditioning_on_a_moving_average_feeds_its_state_to_the_critic_only():
+    trainer = trained(["policy=autocorrelated", "policy.M=3",
+                       "algo.condition_on_noise=true"], 150)
+    agent, noise, mem = trainer.agent, trainer.noise, trainer.agent.mem
+    env_dim, dim = trainer.env.obs_dim, trainer.env.action_dim
+    assert agent.nets.layout.n_in == env_dim + 2 * dim
+    w1 = agent.nets.layout.views(agent.nets.params)[0]
+    h = agent.nets.layout.n_hidden
+    assert (w1[:, env_dim:, :h] == 0).all()  # the actor never reads the noise's state …
+    assert (w1[:, env_dim:, h:] != 0).all()  # … the critic does
+    assert agent._inv_var == pytest.approx(3 / noise.sigma**2)  # ζ's variance σ²/M
+    # A stored action less its mean is the fresh ζ_t, which the next state shows last.
+    last = (agent.head - 1) % mem["action"].shape[1]
+    fresh = mem["action"][:, last] - mem["mean"][:, last]
+    np.testing.assert_allclose(fresh, noise.fresh_std() * mem["next_obs"][:, last, -dim:],
+                               atol=1e-12)
+
+
+def test_resume_with_noise_conditioning_is_bit_identical(assert_resume_is_bit_identical):
+    assert_resume_is_bit_identical(["algo=acer", "dt=0.1", "algo.memory=500",
+                                    "policy=autocorrelated", "policy.M=3",
+                                    "algo.condition_on_noise=true"], steps=120)

@@ -52,6 +52,8 @@ def test_plot_noise_out_option_and_power_override(cli, tmp_path):
     ["train", "device=cuda"], ["train", "task=walker", "dt=0.029"],
     ["train", "algo=acer", "algo.actor_out_init=-1"], ["train", "algo.hidden=x"],
     ["train", "algo=acer", "algo.optimizer=rmsprop"],
+    ["train", "algo=acer", "policy=pink", "algo.condition_on_noise=true"],
+    ["train", "algo.condition_on_noise=true"],  # the actor-critic has no such option
 ])
 def test_bad_input_exits_2_with_one_line(cli, args, tmp_path):
     code, out, err = cli(*args, f"results_dir={tmp_path / 'r'}")

@@ -200,3 +200,51 @@ def test_bad_parameters_raise_one_line_errors(bad):
 def test_every_kind_is_registered_and_has_a_repr():
     assert set(NOISE_KINDS) == {"white", "moving_average", "ar1", "ou", "colored"}
     assert repr(process("ma3", n_envs=2)) == "MovingAverageNoise(sigma=2, M=3, shape=(2, 1))"
+
+
+def step_states(proc, steps: int, reset_at: int | None = None):
+    """Per step: (state before the sample, its prediction, the sample, the state after)."""
+    out = []
+    for t in range(steps):
+        if t == reset_at:
+            proc.reset(np.arange(proc.shape[0]) % 2 == 0)
+        features, predicted = proc.state()
+        xi = proc.sample()
+        out.append((features, predicted, xi, proc.state()[0]))
+    return out
+
+
+@pytest.mark.parametrize("M", [1, 2, 4])
+def test_moving_average_state_is_its_past_zetas_and_predicts_all_but_the_fresh_one(M):
+    sigma, dim = 1.5, 2
+    proc = MovingAverageNoise(sigma, M, (N_ENVS, dim), np.random.default_rng(M))
+    scale = sigma / math.sqrt(M)  # std of one ζ
+    assert proc.state_size == (M - 1) * dim and proc.fresh_std() == scale
+    for features, predicted, xi, after in step_states(proc, 7, reset_at=3):
+        blocks = features.reshape(N_ENVS, M - 1, dim)
+        np.testing.assert_allclose(predicted, scale * blocks.sum(axis=1), atol=1e-12)
+        if M > 1:  # oldest first: the oldest drops out, the fresh ζ_t comes in last
+            np.testing.assert_array_equal(after[:, :-dim], features[:, dim:])
+            np.testing.assert_allclose(scale * after[:, -dim:], xi - predicted, atol=1e-12)
+    fresh, predicted = (xi - predicted)[:, 0], predicted[:, 0]
+    assert abs(fresh.var() - scale**2) < var_tolerance(scale**2, N_ENVS)
+    if M > 1:  # the fresh draw is independent of the state
+        assert abs(np.corrcoef(fresh, predicted)[0, 1]) < corr_tolerance(0.0, N_ENVS)
+
+
+def test_ar1_state_is_the_last_sample_and_predicts_alpha_times_it():
+    sigma, alpha = 2.0, 0.8
+    proc = AR1Noise(sigma, alpha, (N_ENVS, 1), np.random.default_rng(5))
+    assert proc.state_size == 1 and proc.fresh_std() == pytest.approx(sigma * 0.6)
+    for features, predicted, xi, after in step_states(proc, 5, reset_at=2):
+        np.testing.assert_allclose(predicted, alpha * sigma * features, atol=1e-12)
+        np.testing.assert_allclose(sigma * after, xi, atol=1e-12)
+    fresh = (xi - predicted)[:, 0]
+    assert abs(fresh.var() - 0.36 * sigma**2) < var_tolerance(0.36 * sigma**2, N_ENVS)
+    assert abs(np.corrcoef(fresh, predicted[:, 0])[0, 1]) < corr_tolerance(0.0, N_ENVS)
+
+
+def test_colored_noise_has_no_state_and_says_which_kinds_do():
+    proc = ColoredNoise(1.0, 1.0, (1, 1), np.random.default_rng(0))
+    with pytest.raises(ValueError, match="valid: white, moving_average, ar1, ou$"):
+        proc.state_size  # noqa: B018

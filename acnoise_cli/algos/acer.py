@@ -23,7 +23,9 @@ autocorrelated noise this is the marginal law of each action: it ignores that ξ
 correlated with ξ_{t−1}, …, so the ratios treat consecutive actions of a stored trajectory
 as independent draws, as the paper does; and that s_t already shows the effect of ξ_{t−1},
 which shares M − 1 of its terms with ξ_t, so a critic V(s) errs in ways correlated with ξ_t
-(README: Algorithms).
+(README: Algorithms). `algo.condition_on_noise` (`..conditioning`) gives the critic the
+noise's state and the density ξ_t's law given it, through the two constructor options
+below; the learner itself is unchanged.
 """
 
 from __future__ import annotations
@@ -76,6 +78,14 @@ class _Adam:
         return m_hat / (np.sqrt(v_hat) + self._eps)
 
 
+def _actor_weights_from_last_inputs(layout: Layout, count: int) -> np.ndarray:
+    """(size,) True at the actor's W1 weights from the last `count` inputs."""
+    mask = np.zeros((1, layout.size), bool)
+    if count:
+        layout.views(mask)[0][0, layout.n_in - count:, : layout.n_hidden] = True
+    return mask[0]
+
+
 class BatchedACER:
     """B agents' actor g(s; θ) and critic V(s; w), learning from their own replay memories."""
 
@@ -85,7 +95,12 @@ class BatchedACER:
                  truncation: float = 5.0, updates_per_step: int = 1, squash_mean: bool = False,
                  pullback: float = 1.0, actor_out_init: float = _OUT_SCALE,
                  actor_warmup_steps: int = 0, start_truncation: float | None = None,
-                 optimizer: str = "sgd"):
+                 optimizer: str = "sgd", critic_only_inputs: int = 0,
+                 density_sigma: float | None = None):
+        """critic_only_inputs: the last n of obs_dim inputs feed only the critic (the actor's
+        weights from them stay 0); density_sigma: the std of the density N(g(s), ·) in the
+        ratios and the score, σ by default (both set by the runner for
+        `condition_on_noise`)."""
         if squash_mean:
             raise ValueError("acer keeps the mean linear: squash_mean=true is not supported")
         if setup.actor_lr is None or setup.critic_lr is None:
@@ -111,15 +126,21 @@ class BatchedACER:
         # reference gait at the start.
         if actor_out_init != _OUT_SCALE:
             layout.views(params)[2][...] *= actor_out_init / _OUT_SCALE
+        if not 0 <= critic_only_inputs <= obs_dim:
+            raise ValueError(f"critic_only_inputs={critic_only_inputs}: expected 0 … {obs_dim}")
+        blind = _actor_weights_from_last_inputs(layout, critic_only_inputs)
+        params[:, blind] = 0.0  # g(s) ignores those inputs, and no step ever changes that
         self.nets = ActorCriticNets(layout, params)
-        self._step_size = np.where(layout.actor_mask(), setup.actor_lr, setup.critic_lr)
+        actor = layout.actor_mask() & ~blind
+        self._step_size = np.where(actor, setup.actor_lr, np.where(blind, 0.0, setup.critic_lr))
         self._critic_step = np.where(layout.actor_mask(), 0.0, setup.critic_lr)
         self._warmup, self.steps_stored = int(actor_warmup_steps), 0
-        self._inv_var = 1.0 / setup.sigma**2 if setup.sigma > 0 else 0.0
+        sigma = setup.sigma if density_sigma is None else density_sigma
+        self._inv_var = 1.0 / sigma**2 if sigma > 0 else 0.0
         self._bound, self._K, self._b = action_bound, window, truncation
         self._b0 = start_truncation
         self._pullback = pullback
-        self._pullback_step = pullback * np.where(layout.actor_mask(), setup.actor_lr, 0.0)
+        self._pullback_step = pullback * np.where(actor, setup.actor_lr, 0.0)
         self._updates = updates_per_step
         self._adam = _Adam(params.shape) if optimizer == "adam" else None
         self._uniform = _Uniforms(list(sample_rngs))

@@ -14,6 +14,10 @@ truncation: 1.0
 updates_per_step: 1
 squash_mean: false
 pullback: 1.0       # as in actor_critic: pulls a mean outside the actuator range back
+# true: the critic also reads the noise's state (its M − 1 past ζ) and the density is ξ's
+# law given it, N(g(s), σ²/M); the actor still sees s only (acnoise_cli/conditioning.py).
+# White noise: no change. Not the paper's: it treats every noise as white (Sec. III-B).
+condition_on_noise: false
 optimizer: sgd      # sgd: steps β ρ D ∇ as in the paper; adam: Adam's on the same directions (Fig. 3c)
 # Tried on task=walker_gait (README); experiment=fig3c_gait uses the warm-up:
 actor_out_init: 0.1      # actor's output weights ~ U(±x/√H); 0: g(s) = 0 at the start
