@@ -40,8 +40,9 @@ Overrides = Annotated[
 def train_cmd(ctx: typer.Context) -> None:
     """Train one configuration for all its seeds (batched) and store the results.
 
-    Takes Hydra overrides; Hydra's own flags work too (`-m` sweeps, `hydra/launcher=...`,
-    `--cfg job`).
+    Then plays each seed's policy mean without noise `eval_episodes` times (default 10;
+    eval.csv). Takes Hydra overrides; Hydra's own flags work too (`-m` sweeps,
+    `hydra/launcher=...`, `--cfg job`).
 
     Examples:
 

@@ -28,19 +28,30 @@ def final_return(returns: list[float], fraction: float = 0.1) -> float:
     return float(np.mean(returns[-tail:])) if returns else float("nan")
 
 
+def _eval_cells(rows: list[dict]) -> tuple[str, str]:
+    if not rows:
+        return "–", "–"
+    ended = sum(bool(r["terminated"]) for r in rows)
+    return f"{np.mean([r['return'] for r in rows]):.1f}", f"{ended}/{len(rows)}"
+
+
 def summary_table(outcome: TrainOutcome) -> Table:
-    """Per seed: status, episodes, final return (last 10 %), best return."""
+    """Per seed: status, episodes, final return (last 10 %), best return, and the
+    noise-free evaluation's mean return and episodes ended by termination (e.g. a fall)."""
     s = outcome.effective.setup
     table = Table(title=f"{outcome.path}\nδ={s.dt:g}  σ={s.sigma:g}  M={s.M}  γ={s.gamma:g}  "
                         f"λ={s.lam:g}  power={outcome.effective.power:.3g}")
-    for col in ("seed", "status", "episodes", "final return (last 10 %)", "best"):
+    for col in ("seed", "status", "episodes", "final return (last 10 %)", "best",
+                "no-noise return", "terminated"):
         table.add_column(col, justify="right")
     finals = []
     for batch in outcome.batches:
-        for seed, rets, status in zip(batch.seeds, batch.returns, batch.status, strict=True):
+        evals = batch.evaluation or [[] for _ in batch.seeds]
+        for seed, rets, status, ev in zip(batch.seeds, batch.returns, batch.status, evals,
+                                          strict=True):
             finals.append(final_return(rets))
             table.add_row(str(seed), status, str(len(rets)), f"{finals[-1]:.1f}",
-                          f"{max(rets):.1f}" if rets else "–")
+                          f"{max(rets):.1f}" if rets else "–", *_eval_cells(ev))
     steps = sum(b.agent_steps for b in outcome.batches)
     wall = sum(b.wall_s for b in outcome.batches)
     learned = [f for f in finals if np.isfinite(f)]

@@ -14,7 +14,7 @@ import pandas as pd
 from .aggregate import bootstrap_ci, final_scores, learning_curve, summarize
 from .config import compose_config
 from .errors import UserError
-from .results import atomic_write_text, load_config_dir, load_seed_dirs
+from .results import atomic_write_text, load_config_dir, load_evaluations, load_seed_dirs
 
 SMOOTHNESS_COLUMNS = ("mean_sq_action_increment", "action_increment_rate", "mean_sq_jerk",
                       "high_freq_power_fraction", "mean_sq_force", "frac_at_force_limit")
@@ -72,10 +72,16 @@ def panel_data(panel: str, arms: dict[str, dict | str], statistic: str = "mean",
                        for value in ("return", SMOOTHNESS_PANEL)}
         summary = summarize(ok, rng, meta["threshold"], meta["block"])
         first = ok.iloc[0]
+        finished = sorted(set(ok["seed"]))
         rows.append({"panel": panel, "arm": arm, "dt": first["dt"], "M": first["M"],
                      "sigma": first["sigma"], "power": first["power"], **summary,
+                     "final_terminated": float(final_scores(
+                         ok.assign(terminated=ok["terminated"].astype(float)),
+                         value="terminated").mean()),
                      "episodes": int(ok["episode"].max()), "excluded_seeds": str(bad),
-                     **_smoothness(ok, rng)})
+                     **_smoothness(ok, rng),
+                     **_noise_free(load_evaluations(
+                         [store_path(store) / f"seed{s}" for s in finished]), rng)})
     return curves, pd.DataFrame(rows)
 
 
@@ -86,6 +92,30 @@ def _smoothness(runs: pd.DataFrame, rng: np.random.Generator) -> dict[str, float
         est, low, high = bootstrap_ci(final_scores(runs, value=col)[:, None], "mean", rng)
         out |= {col: float(est[0]), f"{col}_low": float(low[0]), f"{col}_high": float(high[0])}
     return out
+
+
+def _noise_free(evals: pd.DataFrame, rng: np.random.Generator) -> dict[str, float]:
+    """The evaluation episodes' return (mean over seeds of each seed's mean, 95 % CI) and
+    the share of them ended by termination; NaN where no seed was evaluated."""
+    if evals.empty:
+        return {"eval_seeds": 0, "eval_return": np.nan, "eval_low": np.nan,
+                "eval_high": np.nan, "eval_terminated": np.nan}
+    per_seed = evals.groupby("seed")["return"].mean().to_numpy()
+    est, low, high = bootstrap_ci(per_seed[:, None], "mean", rng)
+    return {"eval_seeds": len(per_seed), "eval_return": float(est[0]),
+            "eval_low": float(low[0]), "eval_high": float(high[0]),
+            "eval_terminated": float(evals["terminated"].astype(float).mean())}
+
+
+def _arm_line(arm: str, row) -> str:
+    """One arm's share of final episodes that terminated, and its noise-free evaluation."""
+    line = f"{arm}: {100 * row['final_terminated']:.0f} % of the last 10 % of episodes ended "\
+           "by termination (a fall, on the walkers)"
+    if row["eval_seeds"]:
+        line += (f"; without noise (the policy mean, learning off; {int(row['eval_seeds'])} "
+                 f"seeds) return {row['eval_return']:.1f} [{row['eval_low']:.1f}, "
+                 f"{row['eval_high']:.1f}], {100 * row['eval_terminated']:.0f} % terminated")
+    return line + "."
 
 
 def _verdict(table: pd.DataFrame) -> list[str]:
@@ -108,6 +138,7 @@ def _verdict(table: pd.DataFrame) -> list[str]:
     lines.append(f"Mean ‖a_t − a_{{t−1}}‖² per step, last 10 %: white "
                  f"{w['mean_sq_action_increment']:.3g}, autocorrelated "
                  f"{a['mean_sq_action_increment']:.3g} (smaller: smoother control).")
+    lines += [_arm_line("White", w), _arm_line("Autocorrelated", a)]
     ew, ea = w["episodes_to_threshold"], a["episodes_to_threshold"]
     if not np.isfinite(w["threshold"]):
         lines.append("Episodes to threshold: not computed (this panel sets no threshold).")

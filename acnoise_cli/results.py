@@ -4,6 +4,7 @@
         config.yaml    the resolved configuration (with the effective values)
         meta.json      command, seed, git commit, versions, host, start/end, status
         episodes.csv   one row per finished episode, appended and flushed as it goes
+        eval.csv       after training: episodes of the policy mean without noise (same columns)
 
 The hash covers everything that changes the numbers (not seed, results_dir or device), so
 the same command finds the same directory again.
@@ -13,6 +14,7 @@ from __future__ import annotations
 
 import csv
 import hashlib
+import io
 import json
 import os
 import platform
@@ -36,7 +38,7 @@ EPISODE_COLUMNS = ("episode", "env_steps", "sim_time_s", "return", "length", "te
 # Keys that don't change a run's numbers, so they stay out of its identity hash.
 _NOT_IDENTITY = ("seed", "seeds", "results_dir", "device", "experiment", "profile", "arm",
                  "batch_size", "checkpoint_every", "checkpoint_seconds", "curve_statistic",
-                 "curve_x")
+                 "curve_x", "eval_episodes")
 _VERSIONED = ("acnoise", "numpy", "torch", "gymnasium", "mujoco", "hydra-core", "pandas")
 
 
@@ -170,6 +172,19 @@ class SeedRun:
         lines = path.read_text().splitlines(keepends=True)
         atomic_write_text(path, "".join(lines[: 1 + n_rows]))
 
+    def write_evaluation(self, rows: list[dict]) -> None:
+        """eval.csv: the noise-free episodes played after training (evaluation.py)."""
+        text = io.StringIO()
+        writer = csv.writer(text)  # formatted as episodes.csv's rows
+        writer.writerow(EPISODE_COLUMNS)
+        writer.writerows([row[c] for c in EPISODE_COLUMNS] for row in rows)
+        atomic_write_text(self.path / "eval.csv", text.getvalue())
+
+    def evaluation(self) -> list[dict]:
+        """eval.csv's rows; none if this seed was trained without evaluation."""
+        path = self.path / "eval.csv"
+        return pd.read_csv(path).to_dict("records") if path.exists() else []
+
     def append_episode(self, row: dict) -> None:
         if self._writer is None:
             self._episodes = open(self.path / "episodes.csv", "a", newline="")  # noqa: SIM115
@@ -243,6 +258,13 @@ def _run_rows(seed_dir: Path) -> pd.DataFrame:
             "algo": cfg.algo.name, "seed": meta["seed"], "status": meta["status"],
             **{k: eff.get(k) for k in ("dt", "M", "sigma", "gamma", "lam", "power")}}
     return episodes.assign(**keys)
+
+
+def load_evaluations(seed_dirs: list[Path]) -> pd.DataFrame:
+    """The noise-free episodes (eval.csv) of those seeds that have them, with a seed column."""
+    frames = [pd.read_csv(d / "eval.csv").assign(seed=json.loads(
+        (d / "meta.json").read_text())["seed"]) for d in seed_dirs if (d / "eval.csv").exists()]
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
 
 
 def load(root: Path) -> pd.DataFrame:

@@ -18,10 +18,11 @@ from omegaconf import DictConfig, OmegaConf
 from . import snapshot
 from .algos import make_agent
 from .conditioning import NoiseConditioning, Unconditioned
-from .config import Effective, budget_episodes, effective_setup, noise_spec, seed_list
+from .config import Effective, budget_episodes, effective_setup, noise_spec, seed_list, whole
 from .envs import make_batch_env
 from .episode_stats import EpisodeStats
 from .errors import UserError
+from .evaluation import evaluate
 from .fused_loop import FusedCartPoleLoop
 from .noise import make_noise
 from .results import SeedRun, check_writable, config_dir, new_meta, seed_locks
@@ -55,6 +56,7 @@ class BatchOutcome:
     status: list[str]
     agent_steps: int
     wall_s: float
+    evaluation: list[list[dict]] | None = None  # per seed, noise-free episodes (evaluation.py)
 
 
 def _scale(task: DictConfig, obs_dim: int) -> np.ndarray:
@@ -173,6 +175,20 @@ class BatchTrainer:
     def running(self) -> bool:
         return bool(self.loop.active.any())
 
+    @property
+    def obs_scale(self) -> np.ndarray:
+        return self._scale
+
+    @property
+    def dt(self) -> float:
+        return self._dt
+
+    @property
+    def agent_inputs(self) -> int:
+        """The agent's input size: the env's observations, and the noise's state if it
+        conditions on it."""
+        return self.env.obs_dim + self._view.extra_inputs
+
 
 @dataclass(frozen=True)
 class CheckpointRule:
@@ -195,20 +211,23 @@ class CheckpointRule:
 def run_batch(cfg: DictConfig, eff: Effective, seeds: list[int], episodes: int,
               runs: list[SeedRun] | None = None, progress: ProgressFn | None = None,
               checkpoints: CheckpointRule = CheckpointRule()) -> BatchOutcome:
-    """Train len(seeds) agents together for `episodes` episodes each (resuming if possible)."""
+    """Train len(seeds) agents together for `episodes` episodes each (resuming if possible),
+    then play each finished one `eval_episodes` times without noise."""
     trainer = BatchTrainer(cfg, eff, seeds, episodes)
     if checkpoints.path is not None and checkpoints.path.exists():
         resume(trainer, checkpoints.path, runs)
     log = None if runs is None else (lambda k, row: runs[k].append_episode(row))
     start = time.perf_counter()
     steps_before = trainer.loop.steps
+    n_eval = int(cfg.get("eval_episodes") or 0)
     # Overflow on the way to NaN is expected of a diverging agent: it is caught and reported.
     with np.errstate(over="ignore", invalid="ignore"):
         _loop(trainer, log, progress, checkpoints, seeds)
-    wall = time.perf_counter() - start
+        wall = time.perf_counter() - start
+        evaluation = evaluate(trainer, n_eval) if n_eval else None
     loop = trainer.loop
     return BatchOutcome(seeds, loop.returns, loop.status,
-                        (loop.steps - steps_before) * len(seeds), wall)
+                        (loop.steps - steps_before) * len(seeds), wall, evaluation)
 
 
 def _loop(trainer: BatchTrainer, log, progress, checkpoints: CheckpointRule, seeds) -> None:
@@ -271,6 +290,7 @@ def plan(cfg: DictConfig) -> Plan:
     check_device(cfg.get("device", "cpu"))
     eff = effective_setup(cfg)
     seeds, episodes = seed_list(cfg), budget_episodes(cfg)
+    whole("eval_episodes", cfg.get("eval_episodes", 0), minimum=0)
     # Build one env and agent: bad dt or algorithm options fail here, before any writing.
     rngs = [np.random.default_rng(0)]
     env = make_batch_env(cfg.task, eff.setup, rngs)
@@ -304,7 +324,8 @@ def _train_chunk(job: Plan, base: Path, seeds: list[int], progress: ProgressFn |
     runs = [SeedRun(base / f"seed{s}") for s in seeds]
     if all(run.is_complete() for run in runs):
         outcome = BatchOutcome(seeds, [run.returns() for run in runs],
-                               [run.read_meta()["status"] for run in runs], 0, 0.0)
+                               [run.read_meta()["status"] for run in runs], 0, 0.0,
+                               [run.evaluation() for run in runs])
         if progress is not None:
             progress(sum(len(r) for r in outcome.returns), float("nan"))
         return outcome
@@ -324,7 +345,9 @@ def _train_chunk(job: Plan, base: Path, seeds: list[int], progress: ProgressFn |
     finally:
         for run in runs:
             run.close()
-    for run, state in zip(runs, outcome.status, strict=True):
+    for k, (run, state) in enumerate(zip(runs, outcome.status, strict=True)):
+        if outcome.evaluation and outcome.evaluation[k]:  # none for a diverged seed
+            run.write_evaluation(outcome.evaluation[k])
         run.finish("finished" if state == "finished" else "diverged",
                    None if state == "finished" else state)
     return outcome

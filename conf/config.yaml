@@ -18,6 +18,7 @@ arm: null           # with experiment=...: train that arm (its overrides applied
 curve_statistic: mean  # Fig. 3 curves across seeds: mean or iqm (interquartile mean)
 curve_x: episode       # Fig. 3 x-axis: episode (as the paper) or sim_time_s
 batch_size: null    # seeds stepped together in one process; null = all of them
+eval_episodes: 10   # after training, episodes per seed of the policy mean without noise (eval.csv)
 
 # Hydra itself writes nothing of its own beside the results (no outputs/ folders).
 hydra:

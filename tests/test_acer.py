@@ -201,6 +201,13 @@ def test_conditioning_on_a_moving_average_feeds_its_state_to_the_critic_only():
                                atol=1e-12)
 
 
+def test_a_conditioning_agent_is_evaluated_on_its_observations_alone():
+    cfg = compose_config(["algo=acer", "dt=0.1", "algo.memory=500", "policy=autocorrelated",
+                          "policy.M=3", "algo.condition_on_noise=true", "eval_episodes=2"])
+    out = run_batch(cfg, effective_setup(cfg), [0, 1], episodes=2)
+    assert [len(rows) for rows in out.evaluation] == [2, 2]
+
+
 def test_resume_with_noise_conditioning_is_bit_identical(assert_resume_is_bit_identical):
     assert_resume_is_bit_identical(["algo=acer", "dt=0.1", "algo.memory=500",
                                     "policy=autocorrelated", "policy.M=3",

@@ -18,8 +18,11 @@ def test_reproduce_fig3b_smoke_writes_figure_and_summaries(cli, tmp_path):
     row = summary.set_index("arm").loc["autocorrelated"]
     assert (row["dt"], row["M"]) == (0.01, 10)
     assert row["final_low"] <= row["final_return"] <= row["final_high"]
+    assert row["eval_seeds"] == 2 and row["eval_low"] <= row["eval_return"] <= row["eval_high"]
+    assert 0 <= row["final_terminated"] <= 1 and 0 <= row["eval_terminated"] <= 1
     text = (out_dir / "summary.md").read_text()
     assert "Paper:" in text and "Final return: white" in text
+    assert text.count("without noise (the policy mean, learning off; 2 seeds)") == 2
 
     # Redraw from the store alone, and list the runs.
     manifest = json.loads((out_dir / "figure.json").read_text())

@@ -31,6 +31,25 @@ def test_train_writes_config_meta_and_episode_log(cli, tmp_path):
     assert len(frame) == 6 and set(frame["seed"]) == {0, 1} and (frame["dt"] == 0.05).all()
 
 
+def test_each_trained_seed_is_played_without_noise_after_training(cli, tmp_path):
+    learning_off = ["algo=acer", "algo.updates_per_step=0", "profile=smoke", "seeds=2",
+                    "eval_episodes=3"]
+    evals = {}
+    for sigma in (0.5, 3.0):  # different training noise, same (unlearned) policy
+        root = tmp_path / str(sigma)
+        assert cli("train", *learning_off, f"policy.sigma={sigma}", f"results_dir={root}")[0] == 0
+        evals[sigma] = [pd.read_csv(d / "eval.csv") for d in seed_dirs(root)]
+        trained = [pd.read_csv(d / "episodes.csv") for d in seed_dirs(root)]
+        assert [len(e) for e in evals[sigma]] == [3, 3]
+        assert list(evals[sigma][0].columns) == list(trained[0].columns)
+    # Without noise the policy is g(s) alone, whatever σ it was trained with.
+    for a, b in zip(evals[0.5], evals[3.0], strict=True):
+        pd.testing.assert_frame_equal(a, b)
+    assert cli("train", "profile=smoke", "seeds=1", "eval_episodes=0",
+               f"results_dir={tmp_path / 'none'}")[0] == 0
+    assert not (seed_dirs(tmp_path / "none")[0] / "eval.csv").exists()
+
+
 def test_same_command_twice_gives_identical_returns(cli, tmp_path):
     for name in ("a", "b"):
         assert cli("train", "profile=smoke", "seeds=2", f"results_dir={tmp_path / name}")[0] == 0
@@ -57,6 +76,7 @@ def test_hydra_multirun_sweeps_dt(cli_process, tmp_path):
     ["dt=0.015"],                 # not a multiple of the physics step (0.01)
     ["dt=0.03"],                  # M' = 10/3
     ["task=nope"], ["dt=-1"], ["policy.M=0"], ["seeds=0"], ["algo=nope"],
+    ["eval_episodes=-1"], ["eval_episodes=x"],
 ])
 def test_bad_input_exits_2_and_writes_nothing(cli, tmp_path, args):
     (tmp_path / "keep.txt").write_text("precious")
