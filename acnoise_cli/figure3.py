@@ -55,6 +55,7 @@ def panel_data(panel: str, arms: dict[str, dict | str], statistic: str = "mean",
     """(curves per arm, summary rows) of one panel; diverged seeds are counted, not averaged."""
     meta = _panel_meta(panel)
     rng = np.random.default_rng(seed)
+    eval_rng = np.random.default_rng([seed, 1])  # its own: the other CIs stay as before
     curves, rows = {}, []
     for arm, store in arms.items():
         ok, missing = arm_runs(store)
@@ -81,7 +82,7 @@ def panel_data(panel: str, arms: dict[str, dict | str], statistic: str = "mean",
                      "episodes": int(ok["episode"].max()), "excluded_seeds": str(bad),
                      **_smoothness(ok, rng),
                      **_noise_free(load_evaluations(
-                         [store_path(store) / f"seed{s}" for s in finished]), rng)})
+                         [store_path(store) / f"seed{s}" for s in finished]), eval_rng)})
     return curves, pd.DataFrame(rows)
 
 
@@ -109,12 +110,12 @@ def _noise_free(evals: pd.DataFrame, rng: np.random.Generator) -> dict[str, floa
 
 def _arm_line(arm: str, row) -> str:
     """One arm's share of final episodes that terminated, and its noise-free evaluation."""
-    line = f"{arm}: {100 * row['final_terminated']:.0f} % of the last 10 % of episodes ended "\
+    line = f"{arm}: {100 * row['final_terminated']:.1f} % of the last 10 % of episodes ended "\
            "by termination (a fall, on the walkers)"
     if row["eval_seeds"]:
         line += (f"; without noise (the policy mean, learning off; {int(row['eval_seeds'])} "
                  f"seeds) return {row['eval_return']:.1f} [{row['eval_low']:.1f}, "
-                 f"{row['eval_high']:.1f}], {100 * row['eval_terminated']:.0f} % terminated")
+                 f"{row['eval_high']:.1f}], {100 * row['eval_terminated']:.1f} % terminated")
     return line + "."
 
 
