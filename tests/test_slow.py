@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from acnoise_cli.aggregate import bootstrap_ci, final_scores
-from acnoise_cli.results import load
+from acnoise_cli.results import load, load_evaluations
 
 pytestmark = pytest.mark.slow
 
@@ -131,3 +131,26 @@ def test_walker_learns_to_stay_up_longer_on_the_quick_profile(cli, tmp_path):
         untrained.step(lambda k, row: lengths[k].append(row["length"]))
     baseline = _ci([np.mean(x) for x in lengths])
     assert trained[1] > baseline[2], (trained, baseline)
+
+
+@pytest.mark.parametrize("arm", ["white", "autocorrelated"])
+def test_gait_walker_moves_forward_without_falling_on_the_quick_profile(cli, tmp_path, arm):
+    """`fig3c_gait`'s arms (walker + reference gait, δ = 0.03), 200 episodes: ~3 min each.
+
+    The trained policy mean, played without noise after training (10 episodes per seed),
+    walks the whole 12 s in every episode of every seed, forward at over 0.5 m/s (per
+    step the reward is 1 + forward speed here, so speed = return / length − 1). Measured:
+    0 of 100 falling in both arms, 0.73 and 0.77 m/s. The untrained policy does this too
+    (the gait walks, 0.77 m/s): this guards that the learned correction keeps it so, which
+    slower critics did not (86 % of training episodes falling at critic step 1e-3).
+    """
+    from acnoise_cli.reproduce import arm_overrides
+
+    code, _, err = cli("train", *arm_overrides("fig3c_gait", arm, []), "profile=quick",
+                       f"results_dir={tmp_path}")
+    assert code == 0, err
+    evals = load_evaluations(sorted(tmp_path.glob("runs/*/seed*")))
+    assert evals.groupby("seed").size().tolist() == [10] * 10
+    assert not evals["terminated"].any() and (evals["length"] == 400).all()
+    speed = (evals["return"] / evals["length"] - 1).groupby(evals["seed"]).mean()
+    assert (speed > 0.5).all(), speed.tolist()
