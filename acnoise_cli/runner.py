@@ -70,8 +70,9 @@ def _scale(task: DictConfig, obs_dim: int) -> np.ndarray:
 
 _NO_LIMIT = 1 << 62
 
-# Algo keys that are effective values (handled by config.effective_setup), not options.
-_SETUP_KEYS = ("name", "gamma", "lam", "actor_lr", "critic_lr")
+# Algo keys that are not the agent's own options: effective values (handled by
+# config.effective_setup), and the noise view the runner builds (conditioning.py).
+_NOT_OPTIONS = ("name", "gamma", "lam", "actor_lr", "critic_lr", "condition_on_noise")
 
 
 def _make_noise(cfg: DictConfig, eff: Effective, env, rngs: list[np.random.Generator]):
@@ -85,8 +86,7 @@ def _noise_view(cfg: DictConfig, noise) -> NoiseConditioning | Unconditioned:
 
 def _make_agent(cfg: DictConfig, eff: Effective, env, rngs: list[np.random.Generator],
                 view: NoiseConditioning | Unconditioned):
-    options = {k: v for k, v in cfg.algo.items()
-               if k not in _SETUP_KEYS and k != "condition_on_noise"}
+    options = {k: v for k, v in cfg.algo.items() if k not in _NOT_OPTIONS}
     return make_agent(cfg.algo.name, env.obs_dim + view.extra_inputs, env.action_dim,
                       eff.setup, rngs, action_bound=env.action_limit,
                       **options, **view.agent_options())
