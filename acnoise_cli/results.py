@@ -262,8 +262,9 @@ def _run_rows(seed_dir: Path) -> pd.DataFrame:
 
 def load_evaluations(seed_dirs: list[Path]) -> pd.DataFrame:
     """The noise-free episodes (eval.csv) of those seeds that have them, with a seed column."""
-    frames = [pd.read_csv(d / "eval.csv").assign(seed=json.loads(
-        (d / "meta.json").read_text())["seed"]) for d in seed_dirs if (d / "eval.csv").exists()]
+    runs = [SeedRun(d) for d in seed_dirs]
+    frames = [pd.DataFrame(rows).assign(seed=run.read_meta()["seed"])
+              for run in runs if (rows := run.evaluation())]
     return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
 
 
