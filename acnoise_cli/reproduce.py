@@ -151,6 +151,10 @@ class _WorkerProgress:
 
 
 def _train_arm(job: Plan, queue, parent_pid: int) -> None:
+    import torch
+
+    # One worker per core: torch's own threads would contend with the other workers.
+    torch.set_num_threads(1)
     report = _WorkerProgress(job.label, queue, parent_pid)
     train(job, progress=report)
     report.flush()

@@ -89,7 +89,7 @@ def _make_agent(cfg: DictConfig, eff: Effective, env, rngs: list[np.random.Gener
     options = {k: v for k, v in cfg.algo.items() if k not in _NOT_OPTIONS}
     return make_agent(cfg.algo.name, env.obs_dim + view.extra_inputs, env.action_dim,
                       eff.setup, rngs, action_bound=env.action_limit,
-                      **options, **view.agent_options())
+                      device=str(cfg.get("device", "cpu")), **options, **view.agent_options())
 
 
 class BatchTrainer:
@@ -258,19 +258,6 @@ def resume(trainer: BatchTrainer, checkpoint: Path, runs: list[SeedRun] | None) 
             run.truncate_episodes(int(n_rows))
 
 
-def check_device(device: str) -> None:
-    """Only the CPU: the learners are compiled CPU loops, and a GPU would not pay here.
-
-    One agent-step is a 40-unit network evaluated on one state; a GPU kernel launch alone
-    costs several µs, more than the whole batched step of 10 seeds on one CPU core.
-    Parallel speed comes from processes (arms, seed batches) or a cluster instead.
-    """
-    if device != "cpu":
-        raise UserError(f"device={device} is not supported; valid: cpu (the learners are "
-                        "compiled CPU loops: at one 40-unit network per step a GPU is slower; "
-                        "run arms in parallel or on a cluster instead)")
-
-
 @dataclass(frozen=True)
 class Plan:
     """A validated training job: the config, its effective values, seeds and budget."""
@@ -287,7 +274,6 @@ class Plan:
 
 def plan(cfg: DictConfig) -> Plan:
     """Check everything a run needs before anything is written; bad input raises UserError."""
-    check_device(cfg.get("device", "cpu"))
     eff = effective_setup(cfg)
     seeds, episodes = seed_list(cfg), budget_episodes(cfg)
     whole("eval_episodes", cfg.get("eval_episodes", 0), minimum=0)

@@ -11,8 +11,10 @@ Rows (all on Cart-Pole Swing-Up at δ = 0.01, the paper's fine setting):
 - Stable-Baselines3 A2C on the same environment (gymnasium form, one env), env-steps/s;
 - one torch forward + backward of the same tiny MLP at batch 1, to show why the learner is
   written as compiled CPU loops (numba) over stacked weights rather than torch.
-Then Half-Cheetah at δ = 0.02: the raw env, acnoise's ACER (B = 1 and 10 seeds, one update
-per env step) and SB3's SAC with one gradient step per env step.
+Then Half-Cheetah at δ = 0.02: the raw env, acnoise's ACER at Fig. 3a's preset (B = 1 and
+10 seeds; per env step one update of 256 replayed windows per seed, the authors' intensity)
+and SB3's SAC at its defaults (one gradient step of 256 transitions per env step), with
+ACER's windows and replayed steps per second beside them.
 Ratios are against the SB3 peer from the same run, never against stored numbers.
 """
 
@@ -91,12 +93,20 @@ def cheetah_env_alone(steps: int = 4000) -> float:
     return steps / (time.perf_counter() - start)
 
 
-def acer_cheetah(n_seeds: int, steps_per_seed: int) -> float:
-    duration = steps_per_seed * 0.02
-    cfg = compose_config(["task=half_cheetah", "algo=acer", "policy=white",
-                          f"task.env.duration={duration:g}"])
-    out = run_batch(cfg, effective_setup(cfg), list(range(n_seeds)), 1)
-    return out.agent_steps / out.wall_s
+def acer_cheetah(n_seeds: int, steps_per_seed: int, warmup: int = 1000) -> tuple[float, float]:
+    """(agent-steps/s, windows replayed/s) of ACER at Fig. 3a's preset, timed after its first
+    `warmup` steps (learning starts there; the memory then holds more than a window)."""
+    cfg = compose_config(["experiment=fig3a", "arm=white", "eval_episodes=0"])
+    trainer = BatchTrainer(cfg, effective_setup(cfg), list(range(n_seeds)), 10**6)
+    for _ in range(warmup):
+        trainer.step()
+    updates = trainer.agent.updates
+    start = time.perf_counter()
+    for _ in range(steps_per_seed):
+        trainer.step()
+    wall = time.perf_counter() - start
+    windows = (trainer.agent.updates - updates) * trainer.agent.windows_per_update * n_seeds
+    return steps_per_seed * n_seeds / wall, windows / wall
 
 
 def sb3_sac_cheetah(steps: int) -> float:
@@ -106,9 +116,9 @@ def sb3_sac_cheetah(steps: int) -> float:
 
     torch.set_num_threads(1)
     env = gym.make("HalfCheetah-v5", frame_skip=2)
-    # One gradient step per env step, as acnoise's ACER makes one update per env step.
-    model = SAC("MlpPolicy", env, learning_starts=100, train_freq=1, gradient_steps=1,
-                device="cpu", seed=0, verbose=0)
+    # SAC's defaults (one gradient step of a 256-transition batch per env step), learning
+    # from the 100th step so that the timed steps all learn.
+    model = SAC("MlpPolicy", env, learning_starts=100, device="cpu", seed=0, verbose=0)
     model.learn(total_timesteps=200)
     start = time.perf_counter()
     model.learn(total_timesteps=steps, reset_num_timesteps=False)
@@ -157,11 +167,16 @@ def main() -> None:
 
     sac = sb3_sac_cheetah(int(1000 * scale))
     rows = [("HalfCheetah-v5 env alone", cheetah_env_alone(int(4000 * scale)), "env-steps/s")]
+    replay = []
     for b in (1, 10):
-        rows.append((f"acnoise ACER, B={b}", acer_cheetah(b, int(2000 * scale)), "agent-steps/s"))
-    rows.append(("SB3 SAC, 1 env, 1 update/step", sac, "env-steps/s"))
+        rate, windows = acer_cheetah(b, int(400 * scale))
+        rows.append((f"acnoise ACER (fig3a), B={b}", rate, "agent-steps/s"))
+        replay.append((b, windows))
+    rows.append(("SB3 SAC (defaults), 1 env", sac, "env-steps/s"))
     print_table("Half-Cheetah, dt=0.02 (frame_skip 2), one update per env step", rows,
                 "SB3 SAC", sac)
+    for b, windows in replay:
+        print(f"ACER B={b}: {windows:,.0f} windows replayed/s")
 
 
 if __name__ == "__main__":

@@ -13,7 +13,7 @@ seed: 0             # the first seed; a run uses seed, seed+1, ..., seed+seeds-1
 seeds: 10           # how many seeds, or an explicit list such as seeds=[0,3,7]
 episodes: null      # training budget per seed; null = the profile's budget for this task
 results_dir: results
-device: cpu         # cpu only: see runner.check_device for why not cuda
+device: cpu         # where ACER's networks and memory live: cpu, cuda or cuda:N (actor_critic: cpu)
 arm: null           # with experiment=...: train that arm (its overrides applied), e.g. arm=white
 curve_statistic: mean  # Fig. 3 curves across seeds: mean or iqm (interquartile mean)
 curve_x: episode       # Fig. 3 x-axis: episode (as the paper) or sim_time_s

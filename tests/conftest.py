@@ -76,6 +76,6 @@ def assert_resume_is_bit_identical(tmp_path):
             whole.step()
             resumed.step()
         assert whole.loop.returns == resumed.loop.returns
-        np.testing.assert_array_equal(whole.agent.nets.params, resumed.agent.nets.params)
+        np.testing.assert_array_equal(whole.agent.nets.flat(), resumed.agent.nets.flat())
 
     return check

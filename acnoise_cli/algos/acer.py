@@ -1,81 +1,75 @@
-"""Actor-Critic with Experience Replay (ACER; Wawrzyński 2009, Wawrzyński & Tanwani 2013).
+"""Actor-Critic with Experience Replay (ACER; Wawrzyński 2009, Wawrzyński & Tanwani 2013),
+run as its authors run it (their code: the public repository lychanl/acerac).
 
-B agents, each with its own replay memory of past steps that keeps the policy mean under
-which every action was taken. At each environment step an agent acts, stores the step,
-and makes `updates_per_step` updates; each samples a start i from its memory, follows the
-stored trajectory for up to `window` steps (not past an episode's end), and forms
+B agents, each with its own replay memory that keeps the policy mean under which every
+action was taken. Per environment step an agent stores the step and makes
+`updates_per_step` updates (a fraction: one update every 1/x steps). Each update draws a
+minibatch of n windows per agent: a uniform start i, a length K (Geometric(1 − λ) + 1 by
+default, or fixed), cut at the episode's end and the newest step. For each window
 
-    ρ_j = min(π_θ(a_j|s_j) / π_old(a_j|s_j), b)          truncated density ratios
-    d_j = r_j + γ V(s_{j+1}) [not past a terminal] − V(s_j)
-    D_i = Σ_k (γλ)^k (Π_{j=i+1}^{i+k} ρ_j) d_{i+k}
-    θ ← θ + β^θ ρ_i D_i ∇_θ log π_θ(a_i|s_i),   w ← w + β^v ρ_i D_i ∇_w V(s_i)
+    ρ_j   = π_θ(a_j|s_j) / π_old(a_j|s_j)                density ratios
+    c_k   = min(Π_{j=i}^{i+k} ρ_j, b)   or b·tanh(Π/b)     the product truncated, start included
+    d_k   = r + γ V(s') [not past a terminal] − V(s)       at step i + k
+    D     = Σ_{k<K} w_k c_k d_k,   w_k = γ^k (geometric lengths) or (γλ)^k (fixed lengths)
 
-(ρ_i in the update may have its own bound, `start_truncation`; by default b as the traces.)
+and the minibatch's mean ascent directions D ∇_θ log π_θ(a_i|s_i) and D ∇_w V(s_i), less
+the gradient of a penalty `bound_penalty` · Σ max(0, |g| − bound)² that keeps the mean inside
+the action bounds. Steps are Adam's by default (each weight moves by about its step size,
+whatever the scale of 1/σ² or of the rewards); `optimizer=sgd` takes plain steps β · direction.
 
-`optimizer=adam` replaces the plain steps β ρ_i D_i ∇ by Adam's (Kingma & Ba 2015) on the
-same ascent directions, per agent and parameter: each weight moves by about β times the
-sign-consistency of its recent directions, whatever their scale. The paper's ref. [5]
-computes its step sizes autonomously; with plain steps the right β depends on 1/σ² and the
-reward scale (README: what one step moves on the gait walker).
+Random lengths with weights γ^k replace the (γλ)^k of fixed windows: a step k ≥ 1 is in a
+window with probability λ^(k−1), so both weigh far steps alike, and the geometric form
+spends no work on steps whose weight is small.
 
-The density is N(g(s), σ²I) whatever the noise process (paper Sec. III-B). For
-autocorrelated noise this is the marginal law of each action: it ignores that ξ_t is
-correlated with ξ_{t−1}, …, so the ratios treat consecutive actions of a stored trajectory
-as independent draws, as the paper does; and that s_t already shows the effect of ξ_{t−1},
-which shares M − 1 of its terms with ξ_t, so a critic V(s) errs in ways correlated with ξ_t
-(README: Algorithms). `algo.condition_on_noise` (`..conditioning`) gives the critic the
-noise's state and the density ξ_t's law given it, through the two constructor options
-below; the learner itself is unchanged.
+The density is N(g(s), σ²I) whatever the noise process (paper Sec. III-B): the marginal law
+of each action. For autocorrelated noise it ignores that ξ_t shares terms with ξ_{t−1},
+whose effect s_t already shows (README: Algorithms). `critic_only_inputs` and
+`density_sigma` serve `algo.condition_on_noise` (`..conditioning`).
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+import torch
 
 from ..timescale import Setup
-from .mlp import ActorCriticNets, Layout, init_params
+from .mlp import Layout, init_params
+from .replay import ReplayMemory, Windows
+from .torch_nets import Adam, TorchNets, keep_freed_memory, resolve_device
 
 _OUT_SCALE = 0.1  # output weights ~ U(±0.1/√H): the critic's, and the actor's by default
+_OPTIMIZERS = ("adam", "sgd")
+_LENGTHS = ("geometric", "fixed")
+_TRUNCATIONS = ("hard", "soft")
 
 
-class _Uniforms:
-    """U[0, 1) draws, one stream per agent, fetched in blocks (all agents draw together)."""
-
-    def __init__(self, rngs: list[np.random.Generator], block: int = 1024):
-        self._rngs, self._block = rngs, block
-        self._buf = np.empty((len(rngs), block))
-        self._pos = block
-
-    def next(self) -> np.ndarray:
-        if self._pos == self._block:
-            for k, rng in enumerate(self._rngs):
-                self._buf[k] = rng.random(self._block)
-            self._pos = 0
-        self._pos += 1
-        return self._buf[:, self._pos - 1]
+def _check(ok: bool, message: str) -> None:
+    if not ok:
+        raise ValueError(message)
 
 
-_OPTIMIZERS = ("sgd", "adam")
-
-
-class _Adam:
-    """Adam's normalised directions m̂ / (√v̂ + ε), one moment pair per agent and parameter."""
-
-    def __init__(self, shape: tuple[int, int], beta1: float = 0.9, beta2: float = 0.999,
-                 eps: float = 1e-8):
-        self.m, self.v = np.zeros(shape), np.zeros(shape)
-        self.t = 0
-        self._b1, self._b2, self._eps = beta1, beta2, eps
-
-    def normalised(self, direction: np.ndarray) -> np.ndarray:
-        self.t += 1
-        self.m *= self._b1
-        self.m += (1 - self._b1) * direction
-        self.v *= self._b2
-        self.v += (1 - self._b2) * direction * direction
-        m_hat = self.m / (1 - self._b1**self.t)
-        v_hat = self.v / (1 - self._b2**self.t)
-        return m_hat / (np.sqrt(v_hat) + self._eps)
+def _validate(memory, window, batch_windows, updates_per_step, truncation, truncation_kind,
+              window_lengths, optimizer, bound_penalty, learning_starts, actor_out_init,
+              actor_warmup_steps, lam) -> None:
+    _check(window >= 1 and memory >= window,
+           f"window={window}, memory={memory}: expected 1 ≤ window ≤ memory")
+    _check(batch_windows >= 1, f"batch_windows={batch_windows}: expected ≥ 1")
+    _check(updates_per_step >= 0 and math.isfinite(updates_per_step),
+           f"updates_per_step={updates_per_step}: expected a finite number ≥ 0")
+    _check(truncation > 0 and math.isfinite(truncation),
+           f"truncation={truncation}: expected a finite number > 0")
+    for name, value, valid in (("truncation_kind", truncation_kind, _TRUNCATIONS),
+                               ("window_lengths", window_lengths, _LENGTHS),
+                               ("optimizer", optimizer, _OPTIMIZERS)):
+        _check(value in valid, f"{name}={value!r} is invalid; valid: {', '.join(valid)}")
+    _check(bound_penalty >= 0, f"bound_penalty={bound_penalty}: expected ≥ 0")
+    _check(learning_starts >= 0 and actor_warmup_steps >= 0 and actor_out_init >= 0,
+           f"learning_starts={learning_starts}, actor_warmup_steps={actor_warmup_steps}, "
+           f"actor_out_init={actor_out_init}: expected all ≥ 0")
+    _check(window_lengths == "fixed" or 0 <= lam < 1,
+           f"window_lengths=geometric needs 0 ≤ λ < 1 (λ = {lam})")
 
 
 def _actor_weights_from_last_inputs(layout: Layout, count: int) -> np.ndarray:
@@ -91,137 +85,174 @@ class BatchedACER:
 
     def __init__(self, obs_dim: int, action_dim: int, setup: Setup,
                  rngs: list[np.random.Generator], hidden: int = 40,
-                 action_bound: float | None = None, memory: int = 100_000, window: int = 10,
-                 truncation: float = 5.0, updates_per_step: int = 1, squash_mean: bool = False,
-                 pullback: float = 1.0, actor_out_init: float = _OUT_SCALE,
-                 actor_warmup_steps: int = 0, start_truncation: float | None = None,
-                 optimizer: str = "sgd", critic_only_inputs: int = 0,
-                 density_sigma: float | None = None):
+                 action_bound: float | None = None, memory: int = 100_000, window: int = 50,
+                 window_lengths: str = "geometric", batch_windows: int = 256,
+                 updates_per_step: float = 1.0, truncation: float = 2.0,
+                 truncation_kind: str = "hard", optimizer: str = "adam",
+                 bound_penalty: float = 1e-3, learning_starts: int = 1000,
+                 actor_out_init: float = _OUT_SCALE, actor_warmup_steps: int = 0,
+                 critic_only_inputs: int = 0, density_sigma: float | None = None,
+                 device: str = "cpu"):
         """critic_only_inputs: the last n of obs_dim inputs feed only the critic (the actor's
-        weights from them stay 0); density_sigma: the std of the density N(g(s), ·) in the
-        ratios and the score, σ by default (both set by the runner for
-        `condition_on_noise`)."""
-        if squash_mean:
-            raise ValueError("acer keeps the mean linear: squash_mean=true is not supported")
+        weights from them stay 0); density_sigma: the std of N(g(s), ·) in the ratios and the
+        score, σ by default (both set by the runner for `condition_on_noise`)."""
         if setup.actor_lr is None or setup.critic_lr is None:
             raise ValueError("acer needs actor_lr and critic_lr (the task gives none)")
-        if memory < window or window < 1 or truncation <= 0 or updates_per_step < 0:
-            raise ValueError(f"memory={memory}, window={window}, truncation={truncation}, "
-                             f"updates_per_step={updates_per_step}: expected memory ≥ window "
-                             "≥ 1, truncation > 0, updates_per_step ≥ 0")
-        start_truncation = truncation if start_truncation is None else start_truncation
-        if start_truncation <= 0:
-            raise ValueError(f"start_truncation={start_truncation}: expected > 0")
-        if actor_out_init < 0 or actor_warmup_steps < 0:
-            raise ValueError(f"actor_out_init={actor_out_init}, actor_warmup_steps="
-                             f"{actor_warmup_steps}: expected both ≥ 0")
-        if optimizer not in _OPTIMIZERS:
-            raise ValueError(f"optimizer={optimizer!r} is invalid; valid: {', '.join(_OPTIMIZERS)}")
+        _validate(memory, window, batch_windows, updates_per_step, truncation, truncation_kind,
+                  window_lengths, optimizer, bound_penalty, learning_starts, actor_out_init,
+                  actor_warmup_steps, setup.lam)
+        _check(0 <= critic_only_inputs <= obs_dim,
+               f"critic_only_inputs={critic_only_inputs}: expected 0 … {obs_dim}")
         self.setup, self.n_agents = setup, len(rngs)
-        init_rngs, sample_rngs = zip(*(rng.spawn(2) for rng in rngs), strict=True)
+        self.device = resolve_device(device)
+        keep_freed_memory()
+        init_rngs, self._rngs = zip(*(rng.spawn(2) for rng in rngs), strict=True)
         layout = Layout(obs_dim, hidden, action_dim)
         params = init_params(layout, list(init_rngs), out_scale=_OUT_SCALE)
         # The actor's output weights as drawn, rescaled to ±actor_out_init/√H (the same draws
-        # whatever the scale; ×1 by default): 0 gives g(s) = 0 exactly, no correction of a
-        # reference gait at the start.
-        if actor_out_init != _OUT_SCALE:
-            layout.views(params)[2][...] *= actor_out_init / _OUT_SCALE
-        if not 0 <= critic_only_inputs <= obs_dim:
-            raise ValueError(f"critic_only_inputs={critic_only_inputs}: expected 0 … {obs_dim}")
+        # whatever the scale): 0 gives g(s) = 0 exactly, no correction of a reference gait.
+        layout.views(params)[2][...] *= actor_out_init / _OUT_SCALE
         blind = _actor_weights_from_last_inputs(layout, critic_only_inputs)
         params[:, blind] = 0.0  # g(s) ignores those inputs, and no step ever changes that
-        self.nets = ActorCriticNets(layout, params)
-        actor = layout.actor_mask() & ~blind
-        self._step_size = np.where(actor, setup.actor_lr, np.where(blind, 0.0, setup.critic_lr))
-        self._critic_step = np.where(layout.actor_mask(), 0.0, setup.critic_lr)
-        self._warmup, self.steps_stored = int(actor_warmup_steps), 0
+        self.nets = TorchNets(layout, params, self.device)
+        actor = layout.actor_mask()
+        lr = lambda a: torch.tensor(np.where(blind, 0.0, np.where(actor, a, setup.critic_lr)),  # noqa: E731
+                                    dtype=torch.float32, device=self.device)
+        self._lr, self._critic_lr = lr(setup.actor_lr), lr(0.0)
+        self.mem = ReplayMemory(self.n_agents, memory, obs_dim, action_dim, self.device)
+        self._adam = Adam(self.nets.params.shape, self.device) if optimizer == "adam" else None
         sigma = setup.sigma if density_sigma is None else density_sigma
         self._inv_var = 1.0 / sigma**2 if sigma > 0 else 0.0
-        self._bound, self._K, self._b = action_bound, window, truncation
-        self._b0 = start_truncation
-        self._pullback = pullback
-        self._pullback_step = pullback * np.where(actor, setup.actor_lr, 0.0)
-        self._updates = updates_per_step
-        self._adam = _Adam(params.shape) if optimizer == "adam" else None
-        self._uniform = _Uniforms(list(sample_rngs))
-        n, cap = self.n_agents, memory
-        self.mem = {"obs": np.zeros((n, cap, obs_dim)), "next_obs": np.zeros((n, cap, obs_dim)),
-                    "action": np.zeros((n, cap, action_dim)),
-                    "mean": np.zeros((n, cap, action_dim)), "reward": np.zeros((n, cap)),
-                    "terminal": np.zeros((n, cap), bool), "end": np.zeros((n, cap), bool)}
-        self.head = self.size = 0  # all agents store one step per step: one ring position
-        self._rows = np.arange(n)[:, None]
-        self._offsets = np.arange(window)
-        self._obs = self._mean = self._value = None
+        self._bound, self._penalty = action_bound, bound_penalty
+        self._cap, self._n = int(window), int(batch_windows)
+        self._lam_lengths = setup.lam if window_lengths == "geometric" else None
+        discount = setup.gamma if window_lengths == "geometric" else setup.gamma * setup.lam
+        self._powers = discount ** torch.arange(window, dtype=torch.float64, device=self.device)
+        self._b, self._soft = float(truncation), truncation_kind == "soft"
+        self._rate, self._credit = float(updates_per_step), 0.0
+        self._starts, self._warmup = int(learning_starts), int(actor_warmup_steps)
+        self.updates = 0
+        self._obs = self._mean = None
 
+    @property
+    def windows_per_update(self) -> int:
+        """Windows each agent replays per update."""
+        return self._n
+
+    # --- acting and storing -------------------------------------------------------------
+
+    def _tensor(self, a: np.ndarray) -> torch.Tensor:
+        return torch.as_tensor(np.asarray(a), dtype=torch.float32, device=self.device)
+
+    def _input(self, obs: np.ndarray) -> torch.Tensor:
+        """x̃ = [obs, 1] (B, in + 1): the networks' input (torch_nets)."""
+        x = self._tensor(obs)
+        return torch.cat([x, torch.ones_like(x[:, :1])], dim=1)
+
+    @torch.no_grad()
     def act(self, obs: np.ndarray, noise: np.ndarray) -> np.ndarray:
         """Actions g(s) + ξ for every agent: obs (B, obs_dim), noise (B, action_dim)."""
-        self._mean, self._value, _ = self.nets.forward(obs)
-        self._obs = obs
-        return self._mean + noise
+        self._obs = self._input(obs)
+        self._mean = self.nets.forward(self._obs[:, None])[0][:, 0]
+        return self._mean.cpu().double().numpy() + noise
 
+    @torch.no_grad()
     def learn(self, action: np.ndarray, reward: np.ndarray, next_obs: np.ndarray,
               terminated: np.ndarray) -> np.ndarray:
         """Store the step, make the replay updates; returns this step's TD errors (B,)."""
-        td = (reward + self.setup.gamma * np.where(terminated, 0.0, self.nets.value(next_obs))
-              - self._value)
-        m, h = self.mem, self.head
-        m["obs"][:, h], m["next_obs"][:, h], m["action"][:, h] = self._obs, next_obs, action
-        m["mean"][:, h], m["reward"][:, h], m["terminal"][:, h] = self._mean, reward, terminated
-        m["end"][:, h] = terminated
-        self.steps_stored += 1
-        capacity = m["reward"].shape[1]
-        self.head, self.size = (h + 1) % capacity, min(self.size + 1, capacity)
-        for _ in range(self._updates):
-            self._update()
-        return td
+        nxt, r = self._input(next_obs), self._tensor(reward)
+        term = torch.as_tensor(np.asarray(terminated), device=self.device)
+        v = self.nets.forward(torch.stack([self._obs, nxt], dim=1))[1]
+        td = r + self.setup.gamma * torch.where(term, 0.0, v[:, 1]) - v[:, 0]
+        self.mem.add(self._obs, self._tensor(action), self._mean, r, term, nxt)
+        self._credit += self._rate
+        while self._credit >= 1.0:
+            self._credit -= 1.0
+            if self.mem.stored >= max(self._starts, 1):
+                self._update()
+        return td.cpu().double().numpy()
 
     def start_episodes(self, mask: np.ndarray) -> None:
         """The last stored step of these agents ended an episode: windows stop there."""
-        if self.size:
-            self.mem["end"][mask, (self.head - 1) % self.mem["end"].shape[1]] = True
+        if self.mem.stored:
+            self.mem.end_episodes(mask)
 
-    def _window(self) -> tuple[np.ndarray, np.ndarray]:
-        """Per agent a random stored start and its window: indices (B, K), alive mask (B, K)."""
-        capacity = self.mem["end"].shape[1]
-        start = np.minimum((self._uniform.next() * self.size).astype(int), self.size - 1)
-        steps = start[:, None] + self._offsets
-        idx = (self.head - self.size + steps) % capacity
-        ended = self.mem["end"][self._rows, idx]
-        # Step j is used if it exists and no earlier step of the window ended an episode.
-        before = np.concatenate([np.zeros((self.n_agents, 1), bool), ended[:, :-1]], axis=1)
-        alive = (steps < self.size) & (np.cumsum(before, axis=1) == 0)
-        return idx, alive
+    # --- the update ---------------------------------------------------------------------
+
+    def draw_windows(self) -> Windows:
+        uniforms = np.stack([rng.random(2 * self._n) for rng in self._rngs])
+        return self.mem.windows(uniforms, self._cap, self._lam_lengths)
 
     def _update(self) -> None:
-        if self.size == 0:
-            return
-        scale, obs0, hidden0, g0, action0 = self.correction(*self._window())
-        grad = self.nets.gradient(obs0, hidden0, (action0 - g0) * self._inv_var)
-        # During the warm-up (the first actor_warmup_steps steps) only the critic learns.
-        warming_up = self.steps_stored <= self._warmup
-        step_size = self._critic_step if warming_up else self._step_size
-        if self._adam is None:  # this order of products keeps plain steps' numbers as before
-            self.nets.params += scale[:, None] * (step_size * grad)
+        win = self.draw_windows()
+        direction = self.ascent(win, self.correction(win))
+        lr = self._critic_lr if self.mem.stored <= self._warmup else self._lr
+        if self._adam is not None:
+            self._adam.step(self.nets.params, direction, lr)
         else:
-            self.nets.params += step_size * self._adam.normalised(scale[:, None] * grad)
-        if self._bound is not None and self._pullback and not warming_up:
-            self.nets.pull_back(obs0, hidden0, g0, self._bound, self._pullback_step)
+            self.nets.params.addcmul_(direction, lr)
+        self.updates += 1
 
-    def correction(self, idx: np.ndarray, alive: np.ndarray):
-        """ρ_i D_i (B,) for windows idx (B, K), and the start's obs, hidden, mean, action."""
-        m, K, gl = self.mem, self._K, self.setup.gamma * self.setup.lam
-        obs, nxt = m["obs"][self._rows, idx], m["next_obs"][self._rows, idx]
-        mean, value, hidden = self.nets.forward_many(np.concatenate([obs, nxt], axis=1))
-        g, v, v_next = mean[:, :K], value[:, :K], value[:, K:]
-        action = m["action"][self._rows, idx]
-        log_ratio = 0.5 * self._inv_var * (((action - m["mean"][self._rows, idx]) ** 2).sum(-1)
-                                           - ((action - g) ** 2).sum(-1))
-        ratio = np.exp(np.minimum(log_ratio, 50.0))
-        rho = np.minimum(ratio, self._b)
-        d = (m["reward"][self._rows, idx]
-             + self.setup.gamma * np.where(m["terminal"][self._rows, idx], 0.0, v_next) - v)
-        weights = np.concatenate([np.ones((self.n_agents, 1)), gl * rho[:, 1:]], axis=1)
-        D = (np.cumprod(weights, axis=1) * alive * d).sum(axis=1)
-        return (np.minimum(ratio[:, 0], self._b0) * D, obs[:, 0], hidden[:, 0], g[:, 0],
-                action[:, 0])
+    def correction(self, win: Windows) -> torch.Tensor:
+        """D (B, n) of each window: Σ_k w_k c_k d_k, as in the module docstring."""
+        mem, gamma = self.mem, self.setup.gamma
+        steps = mem.gather(win.pos)
+        mean, v, _ = self.nets.forward(mem.field(steps, "x").contiguous())
+        v_final = self.nets.forward(mem.gather(win.final, next_obs=True))[1]
+        # The step after a slot is the next slot, except after a window's last step.
+        v_next = torch.where(win.last, v_final.gather(1, win.window),
+                             torch.cat([v[:, 1:], v[:, :1]], dim=1))
+        terminal = mem.field(steps, "terminal")
+        d = mem.field(steps, "reward") + gamma * torch.where(terminal, 0.0, v_next) - v
+        diff = mem.field(steps, "action") - mean
+        log_ratio = 0.5 * self._inv_var * (mem.field(steps, "old_sq") - (diff * diff).sum(-1))
+        c = self._truncated_products(log_ratio.double() * win.valid, win)
+        terms = torch.where(win.valid, self._powers[win.offset] * c * d.double(), 0.0)
+        D = torch.zeros(win.start.shape, dtype=torch.float64, device=self.device)
+        return D.scatter_add_(1, win.window, terms).float()
+
+    def _truncated_products(self, log_ratio: torch.Tensor, win: Windows) -> torch.Tensor:
+        """c (B, N): each slot's product of ratios from its window's start, truncated."""
+        running = torch.cumsum(log_ratio, dim=1)
+        before = (running - log_ratio).gather(1, win.first_slot)  # Σ over earlier windows
+        product = torch.exp(torch.clamp(running - before.gather(1, win.window), max=50.0))
+        if self._soft:
+            return self._b * torch.tanh(product / self._b)
+        return torch.clamp(product, max=self._b)
+
+    def ascent(self, win: Windows, D: torch.Tensor) -> torch.Tensor:
+        """(B, size): per agent, the minibatch's mean ascent direction of
+        D·(log π(a_i|s_i) + V(s_i)) less the bound penalty, over every parameter."""
+        steps = self.mem.gather(win.start)
+        x0, action0 = self.mem.field(steps, "x").contiguous(), self.mem.field(steps, "action")
+        g, _, hidden = self.nets.forward(x0)
+        weight = D / D.shape[1]
+        du = weight[..., None] * (action0 - g) * self._inv_var
+        if self._bound is not None and self._penalty:
+            excess = torch.relu(g.abs() - self._bound) * torch.sign(g)
+            du -= (2 * self._penalty / D.shape[1]) * excess
+        return self.nets.direction(x0, hidden, du, weight)
+
+    # --- checkpoints --------------------------------------------------------------------
+
+    def snapshot_state(self) -> tuple[dict[str, np.ndarray], dict]:
+        arrays, plain = self.mem.state()
+        arrays["params"] = self.nets.params.cpu().numpy().copy()
+        if self._adam is not None:
+            arrays["adam_m"] = self._adam.m.cpu().numpy().copy()
+            arrays["adam_v"] = self._adam.v.cpu().numpy().copy()
+            plain["adam_t"] = self._adam.t
+        plain.update(credit=self._credit, updates=self.updates,
+                     rngs=[rng.bit_generator.state for rng in self._rngs])
+        return arrays, plain
+
+    def restore_state(self, arrays: dict[str, np.ndarray], plain: dict) -> None:
+        self.mem.restore(arrays, plain)
+        self.nets.params.copy_(torch.as_tensor(arrays["params"]))
+        if self._adam is not None:
+            self._adam.m.copy_(torch.as_tensor(arrays["adam_m"]))
+            self._adam.v.copy_(torch.as_tensor(arrays["adam_v"]))
+            self._adam.t = int(plain["adam_t"])
+        self._credit, self.updates = float(plain["credit"]), int(plain["updates"])
+        for rng, state in zip(self._rngs, plain["rngs"], strict=True):
+            rng.bit_generator.state = state

@@ -26,7 +26,10 @@ class BatchedActorCritic:
     def __init__(self, obs_dim: int, action_dim: int, setup: Setup,
                  rngs: list[np.random.Generator], hidden: int = 40,
                  action_bound: float | None = None, squash_mean: bool = False,
-                 pullback: float = 1.0):
+                 pullback: float = 1.0, device: str = "cpu"):
+        if device != "cpu":  # a compiled CPU loop: one 40-unit net per step gains nothing on a GPU
+            raise ValueError(f"device={device}: the classic actor-critic runs on the cpu only; "
+                             "valid: cpu (algo=acer runs on cuda too)")
         if setup.actor_lr is None or setup.critic_lr is None:
             raise ValueError("actor_critic needs actor_lr and critic_lr (the task gives none)")
         self.setup = setup

@@ -72,6 +72,10 @@ class ActorCriticNets:
         self.grad = np.zeros_like(params)
         self.dims = (layout.n_in, layout.n_hidden, layout.n_out)
 
+    def flat(self) -> np.ndarray:
+        """(B, size) every agent's parameters in one row."""
+        return self.params
+
     def forward(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(g (B, out), V (B,), hidden (B, 2H)) at states x (B, in)."""
         mean, value, hidden = self.forward_many(x[:, None, :])

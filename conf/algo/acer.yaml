@@ -1,25 +1,27 @@
-# Actor-Critic with Experience Replay (paper Sec. V-B; Wawrzyński 2009).
+# Actor-Critic with Experience Replay (paper Sec. V-B; Wawrzyński 2009), run as its authors
+# run it. Where a default is the authors', it is that of their public code (lychanl/acerac,
+# acer/algos/acer.py and base.py, and the parameters.json of their published runs).
 name: acer
 gamma: null         # null = derived from the task's reference setup (eq. 28)
-lam: null           # null = derived (eq. 29)
+lam: null           # null = derived (eq. 29); with geometric windows it sets their lengths
 actor_lr: null      # null = derived (eq. 31)
 critic_lr: null     # null = derived (eq. 31)
 hidden: 40          # tanh units in the actor's and the critic's hidden layer
-memory: 100000      # replay memory per seed, in steps
-window: 10          # steps followed from each sampled start (fewer at an episode's end)
-# b in min(π/π_old, b). With b = 5 the products of up to 9 ratios in a window reached weights
-# of ~6000 in one update and the Half-Cheetah policy mean blew up (σ 0.3: 1/σ² ≈ 11 makes the
-# ratios leave 1 fast); b = 1 (as Retrace cuts its traces) kept every update bounded.
-truncation: 1.0
-updates_per_step: 1
-squash_mean: false
-pullback: 1.0       # as in actor_critic: pulls a mean outside the actuator range back
+memory: 100000      # replay memory per seed, in steps (must hold at least one window)
+updates_per_step: 1      # updates per env step; a fraction x: one every 1/x steps (authors' c: 1)
+batch_windows: 256       # windows per update and seed (authors' batches_per_env: 256)
+window_lengths: geometric  # geometric: Geometric(1 − λ) + 1 steps (authors'); fixed: `window`
+window: 50          # most steps per window (geometric lengths are capped here; λ 0.9: 0.6 % are)
+# b: the product of density ratios along a window, start included, is cut at b (authors' b:
+# 2 in their published runs, 3 in their code's default); soft: b·tanh(Π/b), as ACERAC cuts.
+truncation: 2.0
+truncation_kind: hard
+optimizer: adam     # adam: Adam's steps (authors'; β1 0.9, β2 0.999); sgd: plain steps β·direction
+bound_penalty: 0.001  # weight of Σ max(0, |g| − bound)² in the actor's loss (authors' actor_beta_penalty)
+learning_starts: 1000  # env steps stored before the first update (authors' learning_starts)
 # true: the critic also reads the noise's state (its M − 1 past ζ) and the density is ξ's
 # law given it, N(g(s), σ²/M); the actor still sees s only (acnoise_cli/conditioning.py).
 # White noise: no change. Not the paper's: it treats every noise as white (Sec. III-B).
 condition_on_noise: false
-optimizer: sgd      # sgd: steps β ρ D ∇ as in the paper; adam: Adam's on the same directions (Fig. 3c)
-# Tried on task=walker_gait (README); experiment=fig3c_gait uses the warm-up:
 actor_out_init: 0.1      # actor's output weights ~ U(±x/√H); 0: g(s) = 0 at the start
 actor_warmup_steps: 0    # only the critic learns for the first N stored steps
-start_truncation: null   # own bound on ρ_i of the update; null = truncation

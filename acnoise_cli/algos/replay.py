@@ -1,0 +1,150 @@
+"""Replay memories of B agents (one ring each) and minibatches of windows drawn from them.
+
+Every agent stores one step per environment step, so all rings share one write position.
+A window is a run of consecutive stored steps from a random start: its length is drawn
+(fixed, or Geometric(1 − λ) + 1 as ACER's authors draw it), capped, and cut at the end of
+the start's episode and at the newest step. A minibatch of n windows per agent is laid out
+ragged, window after window, in `Windows`' (B, N) slots (N: the largest agent's total), so
+the networks evaluate only the steps that are used.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+_OPEN = np.iinfo(np.int64).max  # episode_last of a step whose episode has not ended yet
+
+
+@dataclass(frozen=True)
+class Windows:
+    """n windows per agent, ragged in N slots. Slot tensors are (B, N), window ones (B, n)."""
+
+    pos: torch.Tensor      # ring position of each slot's step (padding: 0)
+    window: torch.Tensor   # which of the agent's windows the slot belongs to (padding: 0)
+    offset: torch.Tensor   # k: the slot's place in its window, 0 at the start
+    valid: torch.Tensor    # False on padding
+    last: torch.Tensor     # True on the last slot of each window
+    start: torch.Tensor    # (B, n) ring position of each window's first step
+    final: torch.Tensor    # (B, n) ring position of each window's last step
+    first_slot: torch.Tensor  # (B, n) slot index of each window's first step
+    lengths: np.ndarray    # (B, n) steps in each window
+
+
+class ReplayMemory:
+    """B rings of `capacity` steps: x̃ = [obs, 1] (the networks' input), action, the squared
+    distance ‖a − μ‖² to the policy mean it was taken under, reward, terminal (packed in one
+    tensor, so one gather fetches a step), and [next_obs, 1]; plus, per step, the absolute
+    index of its episode's last step."""
+
+    def __init__(self, n_agents: int, capacity: int, obs_dim: int, action_dim: int,
+                 device: torch.device):
+        b, cap, i, o = n_agents, capacity, obs_dim, action_dim
+        self.columns = {"x": slice(0, i + 1), "action": slice(i + 1, i + 1 + o),
+                        "old_sq": i + 1 + o, "reward": i + 2 + o, "terminal": i + 3 + o}
+        self.steps = torch.zeros(b, cap, i + 4 + o, device=device)
+        self.next_obs = torch.zeros(b, cap, i + 1, device=device)
+        self.episode_last = np.full((b, cap), _OPEN, dtype=np.int64)
+        self.episode_first = np.zeros(b, dtype=np.int64)  # absolute index of each episode start
+        self.stored = 0  # steps stored since the start (absolute index of the next one)
+        self.capacity, self.device = cap, device
+        self._row_base = torch.arange(b, device=device)[:, None] * cap
+
+    @property
+    def size(self) -> int:
+        return min(self.stored, self.capacity)
+
+    def add(self, x: torch.Tensor, action: torch.Tensor, mean: torch.Tensor,
+            reward: torch.Tensor, terminal: torch.Tensor, next_x: torch.Tensor) -> None:
+        """Store one step of every agent (each argument (B, ...); x, next_x with their 1)."""
+        pos = self.stored % self.capacity
+        old_sq = ((action - mean) ** 2).sum(dim=1, keepdim=True)
+        self.steps[:, pos] = torch.cat([x, action, old_sq, reward[:, None],
+                                        terminal[:, None].float()], dim=1)
+        self.next_obs[:, pos] = next_x
+        self.episode_last[:, pos] = _OPEN
+        self.stored += 1
+
+    def end_episodes(self, mask: np.ndarray) -> None:
+        """The newest step of the agents in mask (B,) ended their episode."""
+        last = self.stored - 1
+        for k in np.flatnonzero(mask):
+            first = max(int(self.episode_first[k]), self.stored - self.capacity)
+            self.episode_last[k, np.arange(first, self.stored) % self.capacity] = last
+            self.episode_first[k] = self.stored
+
+    def gather(self, pos: torch.Tensor, next_obs: bool = False) -> torch.Tensor:
+        """Packed steps (or [next_obs, 1]) at ring positions pos (B, N): (B, N, width)."""
+        source = self.next_obs if next_obs else self.steps
+        flat = source.reshape(-1, source.shape[-1])
+        return flat.index_select(0, (self._row_base + pos).reshape(-1)).reshape(
+            *pos.shape, -1)
+
+    def field(self, packed: torch.Tensor, name: str) -> torch.Tensor:
+        """One field of gathered packed steps; terminal as bool."""
+        value = packed[..., self.columns[name]]
+        return value > 0.5 if name == "terminal" else value
+
+    def windows(self, uniforms: np.ndarray, cap: int, lam: float | None) -> Windows:
+        """Windows from uniforms (B, 2n) in [0, 1): the first n pick starts, the rest
+        lengths (Geometric(1 − lam) + 1 if lam is given, else `cap`), capped at `cap`."""
+        n = uniforms.shape[1] // 2
+        size, oldest = self.size, self.stored - self.size
+        start = oldest + np.minimum((uniforms[:, :n] * size).astype(np.int64), size - 1)
+        lengths = np.full(start.shape, cap, dtype=np.int64) if lam is None else \
+            np.minimum(geometric(uniforms[:, n:], lam) + 1, cap)
+        last = np.take_along_axis(self.episode_last, start % self.capacity, axis=1)
+        last = np.minimum(last, self.stored - 1)  # an open episode: up to the newest step
+        lengths = np.minimum(lengths, last - start + 1)
+        return self._layout(start, lengths)
+
+    def _layout(self, start: np.ndarray, lengths: np.ndarray) -> Windows:
+        """Ragged slots for windows start (B, n), lengths (B, n)."""
+        b, n = start.shape
+        counts = lengths.sum(axis=1)
+        width = int(counts.max())
+        flat_len = lengths.ravel()
+        owner = np.repeat(np.arange(b * n), flat_len)          # window (global id) per slot
+        first = np.cumsum(flat_len) - flat_len                  # its first slot, globally
+        agent = owner // n
+        slot = np.arange(owner.size) - (np.cumsum(counts) - counts)[agent]
+        offset = np.arange(owner.size) - first[owner]
+        grid = {name: np.zeros((b, width), dtype=np.int64) for name in ("pos", "win", "k")}
+        valid, is_last = np.zeros((b, width), bool), np.zeros((b, width), bool)
+        grid["pos"][agent, slot] = (start.ravel()[owner] + offset) % self.capacity
+        grid["win"][agent, slot] = owner % n
+        grid["k"][agent, slot] = offset
+        valid[agent, slot] = True
+        is_last[agent, slot] = offset == flat_len[owner] - 1
+        first_slot = (first.reshape(b, n) - (np.cumsum(counts) - counts)[:, None])
+        dev = self.device
+        t = lambda a: torch.as_tensor(a, device=dev)  # noqa: E731
+        return Windows(pos=t(grid["pos"]), window=t(grid["win"]), offset=t(grid["k"]),
+                       valid=t(valid), last=t(is_last), start=t(start % self.capacity),
+                       final=t((start + lengths - 1) % self.capacity),
+                       first_slot=t(first_slot), lengths=lengths)
+
+    def state(self) -> tuple[dict[str, np.ndarray], dict]:
+        arrays = {"mem_steps": self.steps.cpu().numpy().copy(),
+                  "mem_next_obs": self.next_obs.cpu().numpy().copy(),
+                  "mem_episode_last": self.episode_last.copy(),
+                  "mem_episode_first": self.episode_first.copy()}
+        return arrays, {"stored": self.stored}
+
+    def restore(self, arrays: dict[str, np.ndarray], plain: dict) -> None:
+        self.steps.copy_(torch.as_tensor(arrays["mem_steps"]))
+        self.next_obs.copy_(torch.as_tensor(arrays["mem_next_obs"]))
+        self.episode_last[...] = arrays["mem_episode_last"]
+        self.episode_first[...] = arrays["mem_episode_first"]
+        self.stored = int(plain["stored"])
+
+
+def geometric(uniforms: np.ndarray, lam: float) -> np.ndarray:
+    """Geometric(1 − lam) draws on {1, 2, …} by inversion of uniforms in [0, 1):
+    P(G = g) = lam^(g−1) (1 − lam)."""
+    if lam <= 0:
+        return np.ones(uniforms.shape, dtype=np.int64)
+    g = np.ceil(np.log1p(-uniforms) / np.log(lam))
+    return np.maximum(g, 1).astype(np.int64)

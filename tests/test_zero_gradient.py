@@ -1,0 +1,70 @@
+"""A task whose true policy gradient is 0: constant reward, frozen critic V ≡ 0, so every TD
+error is the same constant ε. Whatever ACER learns there is its estimator's bias.
+
+The state is a leaky memory of past actions, s_{t+1} = 0.8 s_t + a_t, so s_t shows ξ_{t−1}:
+under white noise ξ_t is independent of s_t and the score ε (a_t − g(s_t))/σ² has mean 0;
+under MA(3) noise ξ_t shares two of its three terms with ξ_{t−1}, and the marginal density
+N(g(s), σ²) that ACER uses (the paper's) makes the policy mean drift with its own noise.
+"""
+
+import numpy as np
+import pytest
+
+from acnoise_cli.algos.acer import BatchedACER
+from acnoise_cli.noise import make_noise
+from acnoise_cli.timescale import Setup
+
+pytestmark = pytest.mark.slow  # ~1 min per case on 2 cores
+
+PROBES = np.linspace(-1.0, 1.0, 9)[:, None]  # states at which the policy mean is read
+
+
+def level_and_slope(agent: BatchedACER) -> np.ndarray:
+    """(2, B): each agent's policy mean over the probe states, as its level (mean) and its
+    least-squares slope in s (how much g follows the state, and so the past noise)."""
+    b = agent.n_agents
+    g = np.stack([agent.act(np.full((b, 1), s), np.zeros((b, 1)))[:, 0] for s in PROBES[:, 0]])
+    s = PROBES[:, 0] - PROBES[:, 0].mean()
+    return np.stack([g.mean(axis=0), s @ g / (s @ s)])
+
+
+def drift(kind: str, steps: int, seeds: int = 10, epsilon: float = 0.1, **noise) -> np.ndarray:
+    """(2, seeds): change of each seed's policy mean (level, slope) over `steps` steps of
+    the constant task."""
+    setup = Setup(dt=0.1, gamma=0.9, lam=0.5, sigma=0.5, M=noise.get("M", 1),
+                  actor_lr=1e-3, critic_lr=0.0)
+    rngs = [np.random.default_rng(1000 + k) for k in range(seeds)]
+    agent = BatchedACER(1, 1, setup, rngs, hidden=8, memory=5000, batch_windows=32,
+                        learning_starts=100, window=10)
+    agent.nets.w2c.zero_()  # V ≡ 0 and, at critic step 0, frozen: every d is ε
+    process = make_noise(kind, 0.5, (seeds, 1), [np.random.default_rng(k) for k in range(seeds)],
+                         **noise)
+    before, state = level_and_slope(agent), np.zeros((seeds, 1))
+    for _ in range(steps):
+        action = agent.act(state, process.sample())
+        state = 0.8 * state + action
+        agent.learn(action, np.full(seeds, epsilon), state, np.zeros(seeds, bool))
+    return level_and_slope(agent) - before
+
+
+def t_interval(x: np.ndarray) -> tuple[float, float]:
+    """95 % CI of the mean of x (Student's t, n − 1 degrees of freedom)."""
+    from scipy import stats
+
+    half = stats.t.ppf(0.975, len(x) - 1) * x.std(ddof=1) / np.sqrt(len(x))
+    return x.mean() - half, x.mean() + half
+
+
+@pytest.mark.parametrize("epsilon", [0.1, -0.1])
+def test_under_white_noise_the_policy_mean_does_not_drift(epsilon):
+    for change in drift("white", 1500, epsilon=epsilon):  # level, then slope
+        low, high = t_interval(change)
+        assert low < 0 < high
+
+
+@pytest.mark.parametrize("epsilon", [0.1, -0.1])
+def test_under_ma3_noise_the_marginal_density_makes_the_mean_follow_or_fight_its_noise(epsilon):
+    """The bias that a noise-aware density is to remove (the next issue): the slope of g
+    in s, which carries the past noise, drifts, one way or the other with the sign of ε."""
+    low, high = t_interval(drift("moving_average", 1500, M=3, epsilon=epsilon)[1])
+    assert low > 0 or high < 0
