@@ -30,8 +30,8 @@ def filled_agent(steps=40, end_at=(6, 20), n_agents=2, **options):
         if t in end_at:
             agent.start_episodes(np.ones(n_agents, bool))
         obs = nxt
-    agent.nets.params += 0.3 * torch.randn(agent.nets.params.shape,
-                                           generator=torch.Generator().manual_seed(1))
+    moved = 0.3 * torch.randn(agent.nets.params.shape, generator=torch.Generator().manual_seed(1))
+    agent.nets.params += moved * agent.nets.in_use()  # the heads' zero blocks stay 0
     return agent
 
 
@@ -116,14 +116,15 @@ def test_the_hand_written_direction_is_the_gradient_of_the_objective():
     D = agent.correction(win)
     direction = agent.ascent(win, D).clone()
     params = agent.nets.params.clone().requires_grad_(True)
-    w1, b1, w2a, b2a, w2c, b2c = agent.nets.layout.views(params)
+    named = agent.nets.named(params)
+    w1, b1, w2a, b2a, w2c, b2c = (named[k] for k in ("w1", "b1", "w2a", "b2a", "w2c", "b2c"))
     steps = agent.mem.gather(win.start)
     x, action = agent.mem.field(steps, "x"), agent.mem.field(steps, "action")
     assert (x[..., -1] == 1).all()  # x̃ = [obs, 1]
     obs, h = x[..., :-1], agent.nets.layout.n_hidden
     hidden = torch.tanh(torch.bmm(obs, w1) + b1[:, None])
     g = torch.bmm(hidden[..., :h], w2a) + b2a[:, None]
-    v = torch.bmm(hidden[..., h:], w2c[..., None])[..., 0] + b2c
+    v = torch.bmm(hidden[..., h:], w2c[..., None])[..., 0] + b2c[:, None]
     log_density = -0.5 * ((action - g) ** 2).sum(-1)  # σ = 1
     penalty = 0.5 * (torch.relu(g.abs() - 0.3) ** 2).sum(-1)
     objective = (D * (log_density + v) - penalty).mean(dim=1).sum()
@@ -166,8 +167,9 @@ def test_actor_out_init_rescales_only_the_actors_output_weights():
     rngs = lambda: [np.random.default_rng(k) for k in range(3)]  # noqa: E731
     default = BatchedACER(5, 2, SETUP, rngs(), hidden=4)
     zero = BatchedACER(5, 2, SETUP, rngs(), hidden=4, actor_out_init=0.0)
-    w2a = np.zeros(default.nets.layout.size, bool)
-    default.nets.layout.views(w2a[None])[2][...] = True
+    w2a = torch.zeros(1, default.nets.size, dtype=torch.bool)
+    default.nets.named(w2a)["w2a"][...] = True
+    w2a = w2a[0].numpy()
     assert w2a.sum() == 4 * 2
     np.testing.assert_array_equal(zero.nets.flat()[:, ~w2a], default.nets.flat()[:, ~w2a])
     assert not zero.nets.flat()[:, w2a].any()
@@ -180,7 +182,7 @@ def test_actor_out_init_rescales_only_the_actors_output_weights():
 def test_actor_warmup_moves_only_the_critic_for_its_first_steps():
     agent = filled_agent(steps=0, updates_per_step=1, learning_starts=0, actor_warmup_steps=4,
                          n_agents=1)
-    actor = agent.nets.layout.actor_mask()
+    actor = agent.nets.actor_mask()
     rng = np.random.default_rng(0)
     start = agent.nets.flat()
     obs = rng.normal(size=(1, 3))
@@ -207,7 +209,7 @@ def test_adam_first_step_moves_every_weight_by_its_step_size_along_its_direction
         agent.learn(agent.act(obs, 0.05 * rng.normal(size=(1, 2))), np.ones(1),
                     rng.normal(size=(1, 3)), np.array([False]))
         moves[opt] = (agent.nets.flat() - before)[0]
-    actor = agent.nets.layout.actor_mask()
+    actor = agent.nets.actor_mask()
     step = np.where(actor, 1e-4, 1e-2)
     u = moves["sgd"] / step
     clear = np.abs(u) > 1e-3  # directions well above ε: the move is the step size itself
@@ -272,7 +274,7 @@ def test_conditioning_on_a_moving_average_feeds_its_state_to_the_critic_only():
     env_dim, dim = trainer.env.obs_dim, trainer.env.action_dim
     layout = agent.nets.layout
     assert layout.n_in == env_dim + 2 * dim
-    w1 = layout.views(agent.nets.flat())[0]
+    w1 = agent.nets.named()["w1"].numpy()
     h = layout.n_hidden
     assert (w1[:, env_dim:, :h] == 0).all()  # the actor never reads the noise's state …
     assert (w1[:, env_dim:, h:] != 0).all()  # … the critic does
@@ -298,3 +300,11 @@ def test_resume_with_noise_conditioning_is_bit_identical(assert_resume_is_bit_id
                                     "policy=autocorrelated", "policy.M=3",
                                     "algo.condition_on_noise=true", "algo.learning_starts=50",
                                     "algo.batch_windows=8"], steps=120)
+
+
+def test_the_heads_zero_blocks_stay_zero_through_training():
+    """Wh holds the actor's and the critic's output weights in one matrix (torch_nets): the
+    actor's units never feed V, nor the critic's g."""
+    agent = filled_agent(updates_per_step=2, learning_starts=5)
+    assert agent.updates > 0
+    assert not agent.nets.params[:, ~agent.nets.in_use()].any()

@@ -36,7 +36,7 @@ def drift(kind: str, steps: int, seeds: int = 10, epsilon: float = 0.1, **noise)
     rngs = [np.random.default_rng(1000 + k) for k in range(seeds)]
     agent = BatchedACER(1, 1, setup, rngs, hidden=8, memory=5000, batch_windows=32,
                         learning_starts=100, window=10)
-    agent.nets.w2c.zero_()  # V ≡ 0 and, at critic step 0, frozen: every d is ε
+    agent.nets.named()["w2c"].zero_()  # V ≡ 0 and, at critic step 0, frozen: every d is ε
     process = make_noise(kind, 0.5, (seeds, 1), [np.random.default_rng(k) for k in range(seeds)],
                          **noise)
     before, state = level_and_slope(agent), np.zeros((seeds, 1))

@@ -72,14 +72,6 @@ def _validate(memory, window, batch_windows, updates_per_step, truncation, trunc
            f"window_lengths=geometric needs 0 ≤ λ < 1 (λ = {lam})")
 
 
-def _actor_weights_from_last_inputs(layout: Layout, count: int) -> np.ndarray:
-    """(size,) True at the actor's W1 weights from the last `count` inputs."""
-    mask = np.zeros((1, layout.size), bool)
-    if count:
-        layout.views(mask)[0][0, layout.n_in - count:, : layout.n_hidden] = True
-    return mask[0]
-
-
 class BatchedACER:
     """B agents' actor g(s; θ) and critic V(s; w), learning from their own replay memories."""
 
@@ -112,10 +104,10 @@ class BatchedACER:
         # The actor's output weights as drawn, rescaled to ±actor_out_init/√H (the same draws
         # whatever the scale): 0 gives g(s) = 0 exactly, no correction of a reference gait.
         layout.views(params)[2][...] *= actor_out_init / _OUT_SCALE
-        blind = _actor_weights_from_last_inputs(layout, critic_only_inputs)
-        params[:, blind] = 0.0  # g(s) ignores those inputs, and no step ever changes that
         self.nets = TorchNets(layout, params, self.device)
-        actor = layout.actor_mask()
+        blind = self._weights_from_last_inputs(critic_only_inputs)
+        self.nets.params[:, torch.as_tensor(blind)] = 0.0  # g(s) ignores those inputs, and no step moves them
+        actor = self.nets.actor_mask()
         lr = lambda a: torch.tensor(np.where(blind, 0.0, np.where(actor, a, setup.critic_lr)),  # noqa: E731
                                     dtype=torch.float32, device=self.device)
         self._lr, self._critic_lr = lr(setup.actor_lr), lr(0.0)
@@ -133,6 +125,14 @@ class BatchedACER:
         self._starts, self._warmup = int(learning_starts), int(actor_warmup_steps)
         self.updates = 0
         self._obs = self._mean = None
+
+    def _weights_from_last_inputs(self, count: int) -> np.ndarray:
+        """(size,) True at the actor's W1 weights from the last `count` inputs."""
+        mask = torch.zeros(1, self.nets.size, dtype=torch.bool)
+        if count:
+            n_in, h = self.nets.layout.n_in, self.nets.layout.n_hidden
+            self.nets.named(mask)["w1"][:, n_in - count:, :h] = True
+        return mask[0].numpy()
 
     @property
     def windows_per_update(self) -> int:

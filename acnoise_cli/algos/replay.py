@@ -111,20 +111,17 @@ class ReplayMemory:
         agent = owner // n
         slot = np.arange(owner.size) - (np.cumsum(counts) - counts)[agent]
         offset = np.arange(owner.size) - first[owner]
-        grid = {name: np.zeros((b, width), dtype=np.int64) for name in ("pos", "win", "k")}
-        valid, is_last = np.zeros((b, width), bool), np.zeros((b, width), bool)
-        grid["pos"][agent, slot] = (start.ravel()[owner] + offset) % self.capacity
-        grid["win"][agent, slot] = owner % n
-        grid["k"][agent, slot] = offset
-        valid[agent, slot] = True
-        is_last[agent, slot] = offset == flat_len[owner] - 1
-        first_slot = (first.reshape(b, n) - (np.cumsum(counts) - counts)[:, None])
-        dev = self.device
-        t = lambda a: torch.as_tensor(a, device=dev)  # noqa: E731
-        return Windows(pos=t(grid["pos"]), window=t(grid["win"]), offset=t(grid["k"]),
-                       valid=t(valid), last=t(is_last), start=t(start % self.capacity),
-                       final=t((start + lengths - 1) % self.capacity),
-                       first_slot=t(first_slot), lengths=lengths)
+        # Per slot: ring position, window, offset k, valid, last (one array: one transfer).
+        slots = np.zeros((5, b, width), dtype=np.int64)
+        slots[:, agent, slot] = np.stack([(start.ravel()[owner] + offset) % self.capacity,
+                                          owner % n, offset, np.ones_like(offset),
+                                          offset == flat_len[owner] - 1])
+        per_window = np.stack([start % self.capacity, (start + lengths - 1) % self.capacity,
+                               first.reshape(b, n) - (np.cumsum(counts) - counts)[:, None]])
+        slots, per_window = (torch.as_tensor(a, device=self.device) for a in (slots, per_window))
+        return Windows(pos=slots[0], window=slots[1], offset=slots[2], valid=slots[3] > 0,
+                       last=slots[4] > 0, start=per_window[0], final=per_window[1],
+                       first_slot=per_window[2], lengths=lengths)
 
     def state(self) -> tuple[dict[str, np.ndarray], dict]:
         arrays = {"mem_steps": self.steps.cpu().numpy().copy(),

@@ -1,14 +1,19 @@
 """B agents' actor and critic as one stacked torch tensor; batched matmuls serve all seeds.
 
-The layout is `mlp.Layout`'s: one flat row of parameters per agent, W1 (in × 2H) shared by
-the actor's first H hidden units and the critic's last H. Every operation is a batched
-matmul or elementwise, so agent k's numbers never depend on which other agents share the
-batch (bit for bit on the CPU; the tests check it). The gradients are written out by hand:
-at these sizes autograd's bookkeeping costs more than the arithmetic.
+Actor g(s) and critic V(s) are one-hidden-layer tanh networks sharing one input matrix: the
+first H hidden units are the actor's, the last H the critic's. Each agent's parameters are
+one row of a (B, size) tensor holding two blocks, so the whole network is two matmuls:
 
-States come with a constant 1 appended, x̃ = [s, 1] (B, N, in + 1): W1 and b1 lie next to
-each other in the flat row, so [W1; b1] is one (in + 1) × 2H view and the first layer is
-one matmul, without a separate bias add over every hidden unit.
+    x̃ = [s, 1]                          (B, N, in + 1): states with a constant 1
+    h = tanh(x̃ · [W1; b1])               [W1; b1]: (in + 1) × 2H
+    [g, V] = h · Wh + bh                  Wh: 2H × (out + 1), the actor's W2a over its own
+                                          units, the critic's w2c over its own, 0 elsewhere
+
+The zero blocks of Wh never move (their direction is masked to 0). Wh has at least two
+columns on purpose: a matmul with one output column takes another code path for one agent
+than for several, and sums differently. So agent k's numbers never depend on which agents
+share its batch: bit for bit on the CPU (the tests check it). The gradients are written out
+by hand: at these sizes autograd's bookkeeping costs more than the arithmetic.
 """
 
 from __future__ import annotations
@@ -27,53 +32,72 @@ class TorchNets:
     """g(s) = W2aᵀ tanh(·)_a + b2a and V(s) = w2cᵀ tanh(·)_c + b2c for B agents at once."""
 
     def __init__(self, layout: Layout, params: np.ndarray, device: torch.device):
-        self.layout = layout
-        self.params = torch.tensor(params, dtype=torch.float32, device=device)
-        _, _, self.w2a, self.b2a, self.w2c, self.b2c = layout.views(self.params)
-        self.w1b = self._first_layer(self.params)
+        """params (B, layout.size): initial weights in `mlp.Layout`'s order."""
+        i, h, o = layout.n_in, layout.n_hidden, layout.n_out
+        self.layout, self.n_agents = layout, params.shape[0]
+        self._shapes = ((i + 1, 2 * h), (2 * h, o + 1), (o + 1,))
+        self.size = sum(int(np.prod(s)) for s in self._shapes)
+        self.params = torch.zeros(self.n_agents, self.size, device=device)
+        self.first, self.heads, self.head_bias = self._blocks(self.params)
+        w1, b1, w2a, b2a, w2c, b2c = (torch.as_tensor(v, dtype=torch.float32)
+                                      for v in layout.views(params))
+        self.first[:, :i], self.first[:, i] = w1, b1
+        self.heads[:, :h, :o], self.heads[:, h:, o] = w2a, w2c
+        self.head_bias[:, :o], self.head_bias[:, o] = b2a, b2c[:, 0]
         self._direction = torch.zeros_like(self.params)
-        self._d = layout.views(self._direction)
-        self._d_w1b = self._first_layer(self._direction)
-        self._heads_buffer = torch.zeros(params.shape[0], 2 * layout.n_hidden,
-                                         layout.n_out + 1, device=device)
+        self._d_first, self._d_heads, self._d_bias = self._blocks(self._direction)
+        mask = torch.zeros(2 * h, o + 1, device=device)
+        mask[:h, :o] = mask[h:, o] = 1.0
+        self._heads_mask = mask
 
-    def _first_layer(self, flat: torch.Tensor) -> torch.Tensor:
-        """[W1; b1] (B, in + 1, 2H) as a view into flat (B, size)."""
-        rows, width = self.layout.n_in + 1, 2 * self.layout.n_hidden
-        return flat[:, : rows * width].view(flat.shape[0], rows, width)
+    def _blocks(self, flat: torch.Tensor) -> tuple[torch.Tensor, ...]:
+        """([W1; b1], Wh, bh) as views into flat (B, size)."""
+        out, start = [], 0
+        for shape in self._shapes:
+            count = int(np.prod(shape))
+            out.append(flat[:, start:start + count].view(flat.shape[0], *shape))
+            start += count
+        return tuple(out)
 
-    def _heads(self) -> torch.Tensor:
-        """(B, 2H, out + 1): W2a over the actor's hidden units, w2c over the critic's, 0
-        elsewhere. One matmul computes both heads, and it never has a single output column:
-        torch computes those (gemv) differently for one agent than for several."""
-        h, n_out = self.layout.n_hidden, self.layout.n_out
-        heads = self._heads_buffer
-        heads[:, :h, :n_out] = self.w2a
-        heads[:, h:, n_out] = self.w2c
-        return heads
+    def named(self, flat: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
+        """Views of flat (default: the weights) by name: w1, b1, w2a, b2a, w2c, b2c."""
+        first, heads, bias = self._blocks(self.params if flat is None else flat)
+        i, h, o = self.layout.n_in, self.layout.n_hidden, self.layout.n_out
+        return {"w1": first[:, :i], "b1": first[:, i], "w2a": heads[:, :h, :o],
+                "w2c": heads[:, h:, o], "b2a": bias[:, :o], "b2c": bias[:, o]}
+
+    def in_use(self) -> torch.Tensor:
+        """(size,) True at every real parameter; False on Wh's zero blocks."""
+        mask = torch.ones(1, self.size, device=self.params.device)
+        self._blocks(mask)[1].mul_(self._heads_mask)
+        return mask[0] > 0
+
+    def actor_mask(self) -> np.ndarray:
+        """(size,) True where a parameter is the actor's (its zero blocks included)."""
+        mask = torch.zeros(1, self.size, dtype=torch.bool)
+        first, heads, bias = self._blocks(mask)
+        h, o = self.layout.n_hidden, self.layout.n_out
+        first[..., :h] = heads[..., :h, :o] = bias[..., :o] = True
+        return mask[0].numpy()
 
     def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """(g (B, N, out), V (B, N), hidden (B, N, 2H)) at states x̃ (B, N, in + 1)."""
-        n_out = self.layout.n_out
-        hidden = torch.tanh_(torch.bmm(x, self.w1b))
-        out = torch.bmm(hidden, self._heads())
-        return out[..., :n_out] + self.b2a[:, None], out[..., n_out] + self.b2c, hidden
+        hidden = torch.tanh_(torch.bmm(x, self.first))
+        out = torch.bmm(hidden, self.heads).add_(self.head_bias[:, None])
+        return out[..., :-1], out[..., -1], hidden
 
     def direction(self, x: torch.Tensor, hidden: torch.Tensor, du: torch.Tensor,
                   dv: torch.Tensor) -> torch.Tensor:
         """(B, size): Σ_n [du·∂g/∂θ, dv·∂V/∂w] at the forward pass (x̃, hidden), for
         du (B, N, out) and dv (B, N). A shared buffer, overwritten by the next call."""
-        h, n_out = self.layout.n_hidden, self.layout.n_out
-        _, _, w2a, b2a, w2c, b2c = self._d
         out_grad = torch.cat([du, dv[..., None]], dim=2)  # (B, N, out + 1)
-        heads_grad = torch.bmm(hidden.transpose(1, 2), out_grad)
-        w2a.copy_(heads_grad[:, :h, :n_out])
-        w2c.copy_(heads_grad[:, h:, n_out])
-        b2a.copy_(du.sum(dim=1))
-        b2c.copy_(dv.sum(dim=1, keepdim=True))
-        back = torch.bmm(out_grad, self._heads().transpose(1, 2))
+        # The blocks are views into one row per agent: written with copy_ (a matmul's out=
+        # would not write through a strided view).
+        self._d_heads.copy_(torch.bmm(hidden.transpose(1, 2), out_grad).mul_(self._heads_mask))
+        self._d_bias.copy_(out_grad.sum(dim=1))
+        back = torch.bmm(out_grad, self.heads.transpose(1, 2))
         back.mul_(1 - hidden * hidden)
-        self._d_w1b.copy_(torch.bmm(x.transpose(1, 2), back))
+        self._d_first.copy_(torch.bmm(x.transpose(1, 2), back))
         return self._direction
 
     def flat(self) -> np.ndarray:

@@ -2,7 +2,7 @@
 name: smoke
 episodes:
   cartpole: 3
-  half_cheetah: 2
+  half_cheetah: 1
   humanoid: 2
   walker: 2
   dmc_cartpole_swingup: 2
