@@ -106,7 +106,8 @@ class BatchedACER:
         layout.views(params)[2][...] *= actor_out_init / _OUT_SCALE
         self.nets = TorchNets(layout, params, self.device)
         blind = self._weights_from_last_inputs(critic_only_inputs)
-        self.nets.params[:, torch.as_tensor(blind)] = 0.0  # g(s) ignores those inputs, and no step moves them
+        # g(s) ignores those inputs, and no step moves them (their step size is 0).
+        self.nets.params[:, torch.as_tensor(blind)] = 0.0
         actor = self.nets.actor_mask()
         lr = lambda a: torch.tensor(np.where(blind, 0.0, np.where(actor, a, setup.critic_lr)),  # noqa: E731
                                     dtype=torch.float32, device=self.device)
