@@ -161,9 +161,10 @@ def _train_arm(job: Plan, queue, parent_pid: int) -> None:
 
 
 # Rough CPU cost of one agent-step per algorithm, relative to the compiled Cart-Pole
-# actor-critic (~2.1 µs in a real run here; ACER on Half-Cheetah ~84 µs per agent-step at
-# B = 10, bench/): only used to split and order the work, never in a result.
-STEP_COST = {"actor_critic": 1.0, "acer": 40.0}
+# actor-critic (~2.1 µs in a real run here; ACER on Half-Cheetah, one update of 256 windows
+# per step, ~2.5 ms at B = 10 in Fig. 3a's runs): only used to split and order the work,
+# never in a result.
+STEP_COST = {"actor_critic": 1.0, "acer": 1000.0}
 
 
 def expected_cost(job: Plan) -> float:

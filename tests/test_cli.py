@@ -54,6 +54,11 @@ def test_plot_noise_out_option_and_power_override(cli, tmp_path):
     ["train", "algo=acer", "algo.optimizer=rmsprop"],
     ["train", "algo=acer", "policy=pink", "algo.condition_on_noise=true"],
     ["train", "algo.condition_on_noise=true"],  # the actor-critic has no such option
+    ["train", "algo=acer", "algo.truncation=0"], ["train", "algo=acer", "algo.truncation=-1"],
+    ["train", "algo=acer", "algo.memory=100", "algo.window=200"],
+    ["train", "algo=acer", "device=tpu"], ["train", "algo=acer", "device=cuda:x"],
+    ["train", "algo=acer", "algo.truncation_kind=cut"],
+    ["train", "algo=acer", "algo.updates_per_step=-0.5"],
 ])
 def test_bad_input_exits_2_with_one_line(cli, args, tmp_path):
     code, out, err = cli(*args, f"results_dir={tmp_path / 'r'}")

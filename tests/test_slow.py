@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from acnoise_cli.aggregate import bootstrap_ci, final_scores
+from acnoise_cli.aggregate import bootstrap_ci, episodes_to_threshold, final_scores
 from acnoise_cli.results import load, load_evaluations
 
 pytestmark = pytest.mark.slow
@@ -68,6 +68,35 @@ def test_fine_step_reaches_the_same_final_performance_on_the_paper_profile(cli, 
     assert f_low <= w_high and w_low <= f_high  # 95 % CIs overlap: same final performance
 
 
+def _episodes_to_100(root, algo):
+    """Per seed (10), the first 10-episode block whose mean return reaches 100 (inf: never)."""
+    frame = load(root)
+    runs = frame[frame["algo"] == algo]
+    assert (runs["status"] == "finished").all() and runs["seed"].nunique() == 10
+    return np.nan_to_num(episodes_to_threshold(runs, THRESHOLD), nan=np.inf), final_scores(runs)
+
+
+ACER_CARTPOLE = ["algo=acer", "policy=white", "dt=0.1", "episodes=500", "algo.actor_lr=3e-4",
+                 "algo.critic_lr=3e-3", "eval_episodes=0"]
+
+
+def test_acer_learns_cart_pole_in_a_third_of_the_actor_critics_episodes(cli, tmp_path):
+    """ACER (its authors' replay intensity; Adam, actor 3e-4, critic 3e-3) against the
+    classic actor-critic, δ = 0.1, white, 10 seeds each: the median episode at which a
+    seed's 10-episode mean first reaches 100 is at most a third of the actor-critic's, and
+    ACER's final return (500 episodes) is no lower than the actor-critic's at its own
+    plateau (the quick profile's 4000), by the CIs. ~40 minutes here."""
+    code, _, err = cli("train", *ACER_CARTPOLE, f"results_dir={tmp_path}")
+    assert code == 0, err
+    code, _, err = cli("train", "algo=actor_critic", "policy=white", "dt=0.1",
+                       "profile=quick", "eval_episodes=0", f"results_dir={tmp_path}")
+    assert code == 0, err
+    acer_hits, acer_finals = _episodes_to_100(tmp_path, "acer")
+    ac_hits, ac_finals = _episodes_to_100(tmp_path, "actor_critic")
+    assert np.median(acer_hits) <= np.median(ac_hits) / 3, (acer_hits, ac_hits)
+    assert _ci(acer_finals)[2] >= _ci(ac_finals)[1], (acer_finals, ac_finals)
+
+
 def _ci(values):
     est, low, high = bootstrap_ci(np.asarray(values)[:, None], "mean", np.random.default_rng(0))
     return est[0], low[0], high[0]
@@ -85,7 +114,7 @@ def _noise_only_returns(arm_overrides, episodes):
 
 @pytest.mark.parametrize("arm", ["white", "autocorrelated"])
 def test_half_cheetah_both_arms_learn_to_run_on_the_quick_profile(cli, tmp_path, arm):
-    """Fig. 3a's arms (ACER, δ = 0.02), 300 episodes × 10 seeds: ~5 minutes per arm here.
+    """Fig. 3a's arms (ACER, δ = 0.02), the quick profile's episodes × 10 seeds.
 
     'Clearly above a random policy': the trained arm's 95 % CI lies wholly above the CI of
     the same initial policy with learning switched off (whose return is its noise's cost),
