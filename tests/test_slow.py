@@ -113,8 +113,8 @@ def _noise_only_returns(arm_overrides, episodes):
 
 
 @pytest.mark.parametrize("arm", ["white", "autocorrelated"])
-def test_half_cheetah_both_arms_learn_to_run_on_the_quick_profile(cli, tmp_path, arm):
-    """Fig. 3a's arms (ACER, δ = 0.02), the quick profile's episodes × 10 seeds.
+def test_half_cheetah_both_arms_learn_to_run_in_50_episodes(cli, tmp_path, arm):
+    """Fig. 3a's arms (ACER, δ = 0.02), 50 episodes × 10 seeds: ~25 minutes per arm here.
 
     'Clearly above a random policy': the trained arm's 95 % CI lies wholly above the CI of
     the same initial policy with learning switched off (whose return is its noise's cost),
@@ -123,7 +123,7 @@ def test_half_cheetah_both_arms_learn_to_run_on_the_quick_profile(cli, tmp_path,
     from acnoise_cli.reproduce import arm_overrides
 
     overrides = arm_overrides("fig3a", arm, [])
-    code, _, err = cli("train", *overrides, "profile=quick", f"results_dir={tmp_path}")
+    code, _, err = cli("train", *overrides, "episodes=50", f"results_dir={tmp_path}")
     assert code == 0, err
     frame = load(tmp_path)
     assert (frame["status"] == "finished").all() and frame["seed"].nunique() == 10
