@@ -1,6 +1,8 @@
 """B agents' actor and critic MLPs with stacked weights; the arithmetic is compiled (numba).
 
-Why not torch: at these sizes (a few inputs, 40 hidden units, one state per agent per step)
+These serve the classic actor-critic, which learns from one state per agent per step (ACER,
+which replays thousands of stored states per update, is torch: `torch_nets`). Why not
+torch here: at these sizes (a few inputs, 40 hidden units, one state per agent per step)
 the cost is per-call overhead, not arithmetic. One torch forward+backward costs ~130-170 µs
 at batch 1, and a stacked-numpy formulation still needed ~40 array calls (~1 µs each) per
 step; the compiled row loops in `mlp_kernels` serve all B agents in a few µs (bench/
@@ -114,16 +116,6 @@ class ActorCriticNets:
         kernels.gradient_rows(self.params, f64(x), f64(hidden), f64(actor_out_grad),
                               *self.dims, self.grad)
         return self.grad
-
-    def pull_back(self, x: np.ndarray, hidden: np.ndarray, mean: np.ndarray, bound: float,
-                  step: np.ndarray) -> None:
-        """Move means outside ±bound towards the range: params += step ⊙ ∇ Σ (clip(g) − g)·g.
-
-        `step` is per parameter (zero on the critic's), so only the actor moves.
-        """
-        u = np.empty(self.layout.n_out)
-        kernels.pull_back_rows(self.params, f64(x), f64(hidden), f64(mean), float(bound),
-                               step, *self.dims, self.grad, u)
 
 
 def f64(a: np.ndarray) -> np.ndarray:

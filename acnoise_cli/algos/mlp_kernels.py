@@ -187,15 +187,6 @@ def pull_back_row(p: np.ndarray, x: np.ndarray, hidden: np.ndarray, mean: np.nda
 
 
 @njit(cache=True)
-def pull_back_rows(params: np.ndarray, x: np.ndarray, hidden: np.ndarray, mean: np.ndarray,
-                   bound: float, step: np.ndarray, n_in: int, h: int, n_out: int,
-                   scratch: np.ndarray, u: np.ndarray) -> None:
-    for k in range(params.shape[0]):
-        pull_back_row(params[k], x[k], hidden[k], mean[k], bound, step, n_in, h, n_out,
-                      scratch[k], u)
-
-
-@njit(cache=True)
 def actor_critic_row(p: np.ndarray, e: np.ndarray, g: np.ndarray, obs: np.ndarray,
                      hidden: np.ndarray, mean: np.ndarray, value: float, action: np.ndarray,
                      reward: float, next_value: float, terminated: bool, gamma: float,
