@@ -14,7 +14,7 @@ from acnoise_cli.algos.acer import BatchedACER
 from acnoise_cli.noise import make_noise
 from acnoise_cli.timescale import Setup
 
-pytestmark = pytest.mark.slow  # ~1 min per case on 2 cores
+pytestmark = pytest.mark.slow  # ~10 s per case here
 
 PROBES = np.linspace(-1.0, 1.0, 9)[:, None]  # states at which the policy mean is read
 
