@@ -150,14 +150,12 @@ class BatchedACER:
         x = self._tensor(obs)
         return torch.cat([x, torch.ones_like(x[:, :1])], dim=1)
 
-    @torch.no_grad()
     def act(self, obs: np.ndarray, noise: np.ndarray) -> np.ndarray:
         """Actions g(s) + ξ for every agent: obs (B, obs_dim), noise (B, action_dim)."""
         self._obs = self._input(obs)
         self._mean = self.nets.forward(self._obs[:, None])[0][:, 0]
         return self._mean.cpu().double().numpy() + noise
 
-    @torch.no_grad()
     def learn(self, action: np.ndarray, reward: np.ndarray, next_obs: np.ndarray,
               terminated: np.ndarray) -> np.ndarray:
         """Store the step, make the replay updates; returns this step's TD errors (B,)."""
