@@ -133,7 +133,8 @@ def test_half_cheetah_both_arms_learn_to_run_in_50_episodes(cli, tmp_path, arm):
 
 
 def test_walker_learns_to_stay_up_longer_on_the_quick_profile(cli, tmp_path):
-    """Fig. 3c's white arm on `task=walker` (servos, δ = 0.03), 200 episodes: ~3 minutes.
+    """Fig. 3c's white arm on `task=walker` (servos, δ = 0.03), 200 episodes: ~30 min at
+    ACER's replay intensity (estimated; not yet run with this ACER).
 
     Not yet walking (forward speed stays ~0): this checks the part that is learned, that
     episodes last longer than the untrained policy's (which falls within ~3 s under its
@@ -164,7 +165,8 @@ def test_walker_learns_to_stay_up_longer_on_the_quick_profile(cli, tmp_path):
 
 @pytest.mark.parametrize("arm", ["white", "autocorrelated"])
 def test_gait_walker_moves_forward_without_falling_on_the_quick_profile(cli, tmp_path, arm):
-    """`fig3c_gait`'s arms (walker + reference gait, δ = 0.03), 200 episodes: ~3 min each.
+    """`fig3c_gait`'s arms (walker + reference gait, δ = 0.03), 200 episodes: ~30 min each
+    (estimated; not yet run with this ACER).
 
     The trained policy mean, played without noise after training (10 episodes per seed),
     walks the whole 12 s in every episode of every seed, forward at over 0.5 m/s (per
