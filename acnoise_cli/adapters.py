@@ -52,20 +52,30 @@ class SB3ActionNoise(_SB3Vectorized):
         return f"SB3ActionNoise({self.noise!r})"
 
 
-class NoisyActions(gym.ActionWrapper):
-    """Adds acnoise noise to a (deterministic) policy's actions; restarts it at every reset."""
+class NoisyActions(gym.ActionWrapper, gym.utils.RecordConstructorArgs):
+    """Adds acnoise noise to a (deterministic) policy's actions; restarts it at every reset.
+
+    reset(seed=s) also reseeds the noise, from s (through a SeedSequence keyed apart from
+    the env's own use of s), so equal seeds and actions give equal steps, as gymnasium's
+    check_env expects.
+    """
 
     def __init__(self, env: gym.Env, noise: NoiseProcess, clip: bool = True):
-        super().__init__(env)
+        # Recorded so that gymnasium can rebuild the wrapped env from its spec (check_env does).
+        gym.utils.RecordConstructorArgs.__init__(self, noise=noise, clip=clip)
+        gym.ActionWrapper.__init__(self, env)
         shape = env.action_space.shape
         if noise.shape != (1, int(np.prod(shape))):
             raise ValueError(f"noise shape {noise.shape} is invalid for action shape {shape}; "
                              f"expected (1, {int(np.prod(shape))})")
         self.noise, self.clip = noise, clip
 
-    def reset(self, **kwargs):
-        self.noise.reset()
-        return self.env.reset(**kwargs)
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        if seed is None:
+            self.noise.reset()
+        else:
+            self.noise.reseed(np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(1,))))
+        return self.env.reset(seed=seed, options=options)
 
     def action(self, action):
         noisy = np.asarray(action, dtype=float) + self.noise.sample()[0].reshape(

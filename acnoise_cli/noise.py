@@ -102,6 +102,16 @@ class NoiseProcess(ABC):
         self._rngs = row_generators(rng, self.shape[0], name="rng")
         self._all_rows = np.arange(self.shape[0])
 
+    def reseed(self, rng: RngLike) -> None:
+        """New generators for every row, then a reset: from here on, the numbers of a process
+        newly made with this rng (what gymnasium's reset(seed=...) promises)."""
+        self._rngs = row_generators(rng, self.shape[0], name="rng")
+        self._new_streams()
+        self.reset()
+
+    def _new_streams(self) -> None:  # noqa: B027 - a hook: most kinds draw from _rngs directly
+        """Rebuild whatever draws from self._rngs (nothing, unless a subclass buffers)."""
+
     @abstractmethod
     def sample(self) -> np.ndarray:
         """The next ξ_t of every env: (n_envs, action_dim)."""
@@ -165,11 +175,14 @@ class MovingAverageNoise(NoiseProcess):
             raise ValueError(f"M={M!r} is invalid; expected a whole number ≥ 1")
         super().__init__(sigma, shape, rng)
         self.M = int(M)
-        self._normals = _RowNormals(self._rngs, self.shape[1])
         # The M−1 most recent ζ of each row, scaled; ξ_t adds the fresh ζ_t to their sum.
         self._past = np.zeros((self.shape[0], self.M - 1, self.shape[1]))
-        self._oldest = 0  # ring-buffer slot that the next ζ_t overwrites (shared by all rows)
+        self._new_streams()
         self.reset()
+
+    def _new_streams(self) -> None:
+        self._normals = _RowNormals(self._rngs, self.shape[1])
+        self._oldest = 0  # ring-buffer slot that the next ζ_t overwrites (shared by all rows)
 
     def reset(self, mask: np.ndarray | None = None) -> None:
         # Fresh ζ's, never zeros: a zero buffer would make the first M−1 actions too quiet.
@@ -246,9 +259,12 @@ class AR1Noise(NoiseProcess):
             raise ValueError(f"alpha={alpha!r} is invalid; expected 0 ≤ alpha < 1")
         super().__init__(sigma, shape, rng)
         self.alpha = float(alpha)
-        self._normals = _RowNormals(self._rngs, self.shape[1])
         self._prev = np.zeros(self.shape)
+        self._new_streams()
         self.reset()
+
+    def _new_streams(self) -> None:
+        self._normals = _RowNormals(self._rngs, self.shape[1])
 
     def reset(self, mask: np.ndarray | None = None) -> None:
         # ξ_{−1} drawn from the stationary law, so ξ_0 is stationary too.

@@ -1,11 +1,14 @@
 """acnoise noise inside Stable-Baselines3 and behind a gymnasium wrapper."""
 
+import warnings
+
 import gymnasium as gym
 import numpy as np
 import pytest
+from gymnasium.utils.env_checker import check_env
 
 from acnoise_cli.adapters import NoisyActions, SB3ActionNoise
-from acnoise_cli.noise import MovingAverageNoise
+from acnoise_cli.noise import MovingAverageNoise, make_noise
 
 
 class Recording(SB3ActionNoise):
@@ -56,3 +59,19 @@ def test_gymnasium_wrapper_adds_noise_and_restarts_it():
     with pytest.raises(ValueError, match="noise shape"):
         NoisyActions(gym.make("Pendulum-v1"), MovingAverageNoise(0.5, 4, (2, 1),
                                                                  np.random.default_rng(1)))
+
+
+@pytest.mark.parametrize("kind, params", [("moving_average", {"M": 4}), ("ar1", {"alpha": 0.9}),
+                                          ("white", {})])
+def test_noisy_actions_pass_gymnasiums_check_env(kind, params):
+    """reset(seed=s) reseeds the noise too, so equal seeds and actions give equal steps."""
+    noise = make_noise(kind, 0.5, (1, 1), np.random.default_rng(1), **params)
+    env = NoisyActions(gym.make("Pendulum-v1"), noise)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # Pendulum's own complaints are not ours
+        check_env(env, skip_render_check=True)
+    first = [env.reset(seed=5)[0]] + [env.step(np.zeros(1, np.float32))[0] for _ in range(5)]
+    again = [env.reset(seed=5)[0]] + [env.step(np.zeros(1, np.float32))[0] for _ in range(5)]
+    np.testing.assert_array_equal(first, again)
+    other = [env.reset(seed=6)[0]] + [env.step(np.zeros(1, np.float32))[0] for _ in range(5)]
+    assert not np.array_equal(first[1:], other[1:])

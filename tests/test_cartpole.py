@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 import warnings
 
 import gymnasium as gym
@@ -11,6 +13,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 from scipy.integrate import solve_ivp
 
+from acnoise_cli import CARTPOLE_ENV_ID, register_envs
 from acnoise_cli.envs import cartpole as cp
 
 ML = cp.POLE_MASS * cp.POLE_HALF_LENGTH
@@ -289,12 +292,22 @@ def test_each_batched_env_matches_the_same_env_alone(spawn):
 # ----------------------------------------------------------------------------- gymnasium
 
 
-def test_gymnasium_make_and_check_env():
-    cp.register()
-    cp.register()  # idempotent
-    env = gym.make(cp.ENV_ID, dt=0.01)
+def test_importing_the_package_registers_the_env_for_gymnasiums_module_prefix():
+    """gym.make("module:id") imports module and expects that to register id."""
+    code = ("import gymnasium as gym; "
+            "env = gym.make('acnoise_cli:acnoise/CartPoleSwingUp-v0', dt=0.01); "
+            "print(env.unwrapped.dt, env.reset(seed=0)[0].shape)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120, check=True).stdout
+    assert out.split() == ["0.01", "(5,)"]
+
+
+@pytest.mark.parametrize("dt, max_steps", [(0.1, 200), (0.01, 2000)])
+def test_gymnasium_make_and_check_env(dt, max_steps):
+    register_envs()  # idempotent: the package's import already did it
+    env = gym.make(CARTPOLE_ENV_ID, dt=dt)
     assert env.spec.max_episode_steps is None
-    assert env.unwrapped.dt == 0.01 and env.unwrapped.max_steps == 2000
+    assert env.unwrapped.dt == dt and env.unwrapped.max_steps == max_steps
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         check_env(env.unwrapped)
@@ -310,8 +323,8 @@ def test_gymnasium_make_and_check_env():
     while not (terminated or truncated):
         obs, reward, terminated, truncated, info = env.step(np.zeros(1, dtype=np.float64))
         steps += 1
-    assert (steps, terminated, truncated) == (2000, False, True)
-    assert reward == pytest.approx(0.1 * obs[3], rel=1e-15) and info == {}
+    assert (steps, terminated, truncated) == (max_steps, False, True)
+    assert reward == pytest.approx(dt / 0.1 * obs[3], rel=1e-15) and info == {}  # eq. 30
 
 
 # ----------------------------------------------------------------------------- validation

@@ -248,3 +248,14 @@ def test_colored_noise_has_no_state_and_says_which_kinds_do():
     proc = ColoredNoise(1.0, 1.0, (1, 1), np.random.default_rng(0))
     with pytest.raises(ValueError, match="valid: white, moving_average, ar1, ou$"):
         proc.state_size  # noqa: B018
+
+
+@pytest.mark.parametrize("name", list(BUILDERS))
+def test_reseed_gives_the_numbers_of_a_process_newly_made_with_that_seed(name):
+    used = process(name, n_envs=3, seed=1)
+    for _ in range(7):  # mid-stream, and mid-block of the buffered normals
+        used.sample()
+    used.reseed(np.random.default_rng(4))
+    fresh = process(name, n_envs=3, seed=4)
+    np.testing.assert_array_equal([used.sample() for _ in range(300)],
+                                  [fresh.sample() for _ in range(300)])

@@ -74,8 +74,6 @@ import numpy as np
 from ..seeding import row_generators
 from . import cartpole_kernels as kernels
 
-ENV_ID = "acnoise/CartPoleSwingUp-v0"
-
 GRAVITY = 9.8
 CART_MASS = 1.0
 POLE_MASS = 0.1
@@ -337,8 +335,3 @@ class CartPoleSwingUpEnv(gym.Env):
         obs, reward, terminated, truncated = self.batch.step(action)
         return obs[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]), {}
 
-
-def register() -> None:
-    """Register CartPoleSwingUpEnv with gymnasium as ENV_ID (idempotent)."""
-    if ENV_ID not in gym.registry:
-        gym.register(id=ENV_ID, entry_point="acnoise_cli.envs.cartpole:CartPoleSwingUpEnv")
