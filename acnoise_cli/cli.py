@@ -127,10 +127,12 @@ def plot_cmd(
     * `acnoise plot results/fig3 --statistic iqm --x sim_time_s`
     """
     from .figure3 import render
+    from .results import check_writable
 
     if not (path / "figure.json").is_file():
         raise UserError(f"{path} has no figure.json; give a directory that "
                         "`acnoise reproduce` wrote, e.g. results/fig3")
+    check_writable(path, "path")
     for out in render(path, statistic, x):
         typer.echo(str(out))
 
@@ -145,6 +147,9 @@ def runs_cmd(
     """
     from .console import console, runs_table
 
+    if not (results_dir / "runs").is_dir():
+        raise UserError(f"{results_dir} holds no runs (no {results_dir / 'runs'} directory); "
+                        "give the results_dir that `acnoise train` or `reproduce` wrote")
     console.print(runs_table(results_dir))
 
 
@@ -210,11 +215,16 @@ def plot_noise_cmd(
     """
     from .config import compose_config
     from .fig1 import write_fig1
+    from .results import check_writable
 
     cfg = compose_config(overrides, config_name="plot_noise")
     target = out if out is not None else Path(cfg.results_dir) / "fig1" / "fig1.png"
     if target.suffix.lower() not in (".png", ""):
         raise UserError(f"--out {target} must end in .png (the PDF and CSV are written beside it)")
+    if out is not None:
+        check_writable(target.parent, "--out's directory")
+    else:
+        check_writable(Path(cfg.results_dir))
     for path in write_fig1(cfg, target.with_suffix(".png")):
         typer.echo(str(path))
 

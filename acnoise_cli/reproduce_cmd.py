@@ -19,6 +19,7 @@ from .reproduce import (
     uses_hydra_launcher,
     write_manifest,
 )
+from .results import check_writable
 from .runner import store_path
 
 
@@ -47,6 +48,7 @@ def reproduce(target: str, overrides: list[str], workers: int | None) -> list[Pa
     top = panels[0].cfg if panels else compose_config(overrides)
     results_dir = Path(top.results_dir)
     out_dir = results_dir / target
+    check_writable(out_dir)  # before any training, not after it
     if uses_hydra_launcher(overrides):  # e.g. a SLURM cluster: Hydra runs the arms as jobs
         for panel in panels:
             run_arms_with_hydra(panel, overrides)

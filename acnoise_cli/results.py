@@ -76,15 +76,16 @@ def config_dir(root: Path, cfg: DictConfig, dt: float, episodes: int) -> Path:
     return Path(root) / "runs" / name
 
 
-def check_writable(root: Path) -> None:
-    """A clear error now, rather than a traceback mid-run, if results cannot be written."""
+def check_writable(root: Path, name: str = "results_dir") -> None:
+    """A clear error now, rather than a traceback mid-run, if the directory `root` (given
+    as `name`) cannot be made or written."""
     root = Path(root)
     try:
         root.mkdir(parents=True, exist_ok=True)
         with tempfile.NamedTemporaryFile(dir=root, prefix=".write-test-"):
             pass
     except OSError as err:
-        raise UserError(f"results_dir={root} is not writable: {err.strerror}") from None
+        raise UserError(f"{name}={root} is not writable: {err.strerror}") from None
 
 
 def _git_state() -> dict[str, object]:

@@ -72,3 +72,35 @@ def test_console_script_prints_no_traceback():
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr and "nearest valid" in proc.stderr
+
+
+@pytest.mark.parametrize("args", [
+    ["plot-noise", "--out", "/proc/forbidden/x.png"],
+    ["plot-noise", "results_dir=/proc/forbidden"],
+    ["check-theory", "results_dir=/proc/forbidden"],
+    ["train", "episodes=1", "seeds=[0]", "results_dir=/proc/forbidden"],
+    ["reproduce", "fig3b", "profile=smoke", "results_dir=/proc/forbidden"],
+])
+def test_every_writing_command_says_in_one_line_that_it_cannot_write(cli, args):
+    code, _, err = cli(*args)
+    assert code == 2
+    assert err.startswith("acnoise: error: ") and len(err.strip().splitlines()) == 1
+    assert "/proc/forbidden" in err and "not writable" in err
+
+
+def test_plot_of_an_unwritable_figure_directory_is_one_line(cli, tmp_path, monkeypatch):
+    (tmp_path / "figure.json").write_text("{}")
+    monkeypatch.setattr("tempfile.NamedTemporaryFile", _refuse)
+    code, _, err = cli("plot", str(tmp_path))
+    assert code == 2 and f"path={tmp_path} is not writable" in err
+
+
+def _refuse(*args, **kwargs):
+    raise PermissionError(13, "Permission denied")
+
+
+@pytest.mark.parametrize("where", ["no/such/dir", "."])
+def test_runs_of_a_directory_without_runs_is_one_line_and_exit_2(cli, tmp_path, where):
+    code, out, err = cli("runs", str(tmp_path / where))
+    assert code == 2 and out == ""
+    assert err.startswith("acnoise: error: ") and "holds no runs" in err
