@@ -184,11 +184,14 @@ def config_cmd(overrides: Overrides = None) -> None:
     * `acnoise config task=cartpole dt=0.01` — γ .995, λ .95, β .0003, M 10 (paper, Sec. V-C)
 
     * `acnoise config policy=white dt=0.01 policy.noise_rule=sigma` — white noise, power kept by σ
+
+    * `acnoise config experiment=fig3a arm=autocorrelated` — one arm of a panel, as it trains
     """
     from .config import compose_config
     from .report import effective_yaml
+    from .reproduce import arm_config
 
-    cfg = compose_config(overrides)
+    cfg = arm_config(compose_config(overrides), list(overrides or []))
     typer.echo(OmegaConf.to_yaml(cfg, resolve=True) + effective_yaml(cfg), nl=False)
 
 

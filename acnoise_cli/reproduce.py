@@ -74,16 +74,20 @@ def arm_overrides(panel: str, arm: str, overrides: list[str]) -> list[str]:
     return [f"experiment={panel}", *exp.arms[arm], *user]
 
 
-def arm_config(cfg: DictConfig) -> DictConfig:
-    """cfg itself, or with `arm=NAME` the arm's full config (what a Hydra sweep job trains)."""
+def arm_config(cfg: DictConfig, overrides: list[str] | None = None) -> DictConfig:
+    """cfg itself, or with `arm=NAME` the arm's full config (what a Hydra sweep job trains).
+
+    overrides: those cfg was composed with; by default, the running Hydra job's.
+    """
     if cfg.get("arm") is None:
         return cfg
     if cfg.get("experiment") is None:
         raise UserError(f"arm={cfg.arm} needs an experiment, e.g. experiment=fig3b arm={cfg.arm}")
-    from hydra.core.hydra_config import HydraConfig
+    if overrides is None:
+        from hydra.core.hydra_config import HydraConfig
 
-    job_overrides = list(HydraConfig.get().overrides.task) if HydraConfig.initialized() else []
-    return compose_config(arm_overrides(cfg.experiment.name, cfg.arm, job_overrides))
+        overrides = list(HydraConfig.get().overrides.task) if HydraConfig.initialized() else []
+    return compose_config(arm_overrides(cfg.experiment.name, cfg.arm, overrides))
 
 
 def build_panel(name: str, overrides: list[str]) -> Panel:

@@ -104,3 +104,17 @@ def test_runs_of_a_directory_without_runs_is_one_line_and_exit_2(cli, tmp_path, 
     code, out, err = cli("runs", str(tmp_path / where))
     assert code == 2 and out == ""
     assert err.startswith("acnoise: error: ") and "holds no runs" in err
+
+
+@pytest.mark.parametrize("arm, sigma, M", [("white", 0.5, 1), ("autocorrelated", 0.3, 3)])
+def test_config_of_one_arm_prints_that_arms_values(cli, arm, sigma, M):
+    code, out, _ = cli("config", "experiment=fig3a", f"arm={arm}")
+    assert code == 0
+    cfg = yaml.safe_load(out)
+    assert (cfg["effective"]["sigma"], cfg["effective"]["M"]) == (sigma, M)
+    assert cfg["task"]["name"] == "half_cheetah"
+
+
+def test_config_of_an_unknown_arm_is_one_line(cli):
+    code, _, err = cli("config", "experiment=fig3a", "arm=pink")
+    assert code == 2 and "arm=pink is not an arm of experiment=fig3a" in err
