@@ -6,11 +6,14 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pandas as pd
+import pytest
 
 from acnoise_cli import snapshot
-from acnoise_cli.results import load
+from acnoise_cli.errors import UserError
+from acnoise_cli.results import load, seed_locks
 
 # Long enough (~1 s of training) that a kill 0.2 s after the first checkpoint finds it running.
 BASE = ["train", "dt=0.1", "seeds=2"]
@@ -74,7 +77,47 @@ def test_two_processes_on_one_config_do_not_collide(cli, tmp_path):
     code, _, err = cli(*args)
     proc.kill()
     proc.wait()
-    assert code == 2 and "in use by process" in err
+    assert code == 2 and "in use by process" in err and " on " in err  # pid and host
+
+
+def _hold_locks_until_killed(base, seeds) -> int:
+    """A child process that takes the seeds' locks and sleeps; its pid, once it holds them."""
+    read, write = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: no pytest, no cleanup, just the locks
+        try:
+            with seed_locks(base, seeds):
+                os.write(write, b"x")
+                time.sleep(60)
+        finally:
+            os._exit(0)
+    os.close(write)
+    assert os.read(read, 1) == b"x"
+    os.close(read)
+    return pid
+
+
+def _wait_until_zombie(pid: int) -> None:
+    """Dead but not reaped: where a pid check (os.kill(pid, 0)) still says alive."""
+    deadline = time.time() + 10
+    while Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0] != "Z":
+        assert time.time() < deadline
+        time.sleep(0.001)
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc (Linux)")
+def test_a_killed_holders_lock_is_free_at_once_twenty_times_in_a_row(tmp_path):
+    base = tmp_path / "runs" / "cfg"
+    for _ in range(20):
+        pid = _hold_locks_until_killed(base, [0, 1])
+        with pytest.raises(UserError, match=f"in use by process {pid} on "), seed_locks(base, [1]):
+            pass
+        os.kill(pid, signal.SIGKILL)
+        _wait_until_zombie(pid)
+        with seed_locks(base, [0, 1]):  # at once, before the killed one is reaped
+            assert sorted(p.name for p in base.glob(".lock-*")) == [".lock-seed0", ".lock-seed1"]
+        os.waitpid(pid, 0)
+    assert list(base.glob(".lock-*")) == []  # released locks leave no files
 
 
 def test_other_config_in_the_same_dir_runs_beside(cli, tmp_path):
