@@ -150,7 +150,7 @@ def runs_cmd(
     if not (results_dir / "runs").is_dir():
         raise UserError(f"{results_dir} holds no runs (no {results_dir / 'runs'} directory); "
                         "give the results_dir that `acnoise train` or `reproduce` wrote")
-    console.print(runs_table(results_dir))
+    console.print(runs_table(results_dir, console.width))
 
 
 @app.command("check-theory")

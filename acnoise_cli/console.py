@@ -6,6 +6,7 @@ from collections import deque
 from contextlib import contextmanager
 
 import numpy as np
+from rich import box
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 from rich.table import Table
@@ -85,31 +86,68 @@ def parallel_progress(labels: list[str], totals: list[int], window: int = 20):
         yield on_episodes
 
 
-def runs_table(root) -> Table:
-    """One row per configuration directory: status counts, episodes done, key parameters."""
-    import json
+def runs_table(root, width: int = 80) -> Table:
+    """One row per configuration directory: task, noise, δ, M, σ, seeds done, episodes done,
+    and the run's id (the hash ending its directory name). One line per run within `width`
+    columns: only the task and noise names shrink, cut with an ellipsis, never folded."""
     from pathlib import Path
+
+    columns = ("task", "noise", "δ", "M", "σ", "seeds", "episodes", "id")
+    rows = [_run_row(d) for d in sorted(Path(root).glob("runs/*"))]
+    widths = [max([len(col), *(len(row[k]) for row in rows)]) for k, col in enumerate(columns)]
+    # Two spaces between columns; what the six fixed columns leave goes to the two names.
+    spare = width - 2 * (len(columns) - 1) - sum(widths[2:]) - 2
+    name_widths = _share(widths[:2], max(spare, 8))
+    table = Table(title=f"runs in {root}", box=box.SIMPLE_HEAD, pad_edge=False,
+                  collapse_padding=True)
+    for k, col in enumerate(columns):
+        table.add_column(col, justify="right" if col in ("δ", "M", "σ", "episodes") else "left",
+                         no_wrap=True, overflow="ellipsis",
+                         width=name_widths[k] if k < 2 else widths[k])
+    for row in rows:
+        table.add_row(*row)
+    return table
+
+
+def _share(wanted: list[int], room: int) -> list[int]:
+    """Widths for columns that want `wanted` within `room`: each its want if all fit, else
+    the narrow ones theirs and the rest an equal share of what is left."""
+    out = list(wanted)
+    while sum(out) > room:
+        widest = max(range(len(out)), key=out.__getitem__)
+        out[widest] -= 1
+    return out
+
+
+def _run_row(config_dir) -> tuple[str, ...]:
+    import json
 
     import yaml
 
-    table = Table(title=f"runs in {root}")
-    for col in ("run", "seeds", "status", "episodes", "dt", "M", "σ", "γ", "λ"):
-        table.add_column(col, justify="left" if col in ("run", "status") else "right",
-                         overflow="fold")
-    for config_dir in sorted(Path(root).glob("runs/*")):
-        seeds = sorted(config_dir.glob("seed*"))
-        statuses, done = [], []
-        eff = {}
-        for seed_dir in seeds:
-            try:
-                statuses.append(json.loads((seed_dir / "meta.json").read_text())["status"])
-                eff = yaml.safe_load((seed_dir / "config.yaml").read_text())["effective"]
-                done.append(len((seed_dir / "episodes.csv").read_text().splitlines()) - 1)
-            except (OSError, ValueError, KeyError, TypeError):
-                statuses.append("unreadable")
-        counts = ", ".join(f"{statuses.count(s)} {s}" for s in sorted(set(statuses)))
-        goal = eff.get("episodes", "?")
-        table.add_row(config_dir.name, str(len(seeds)), counts,
-                      f"{min(done) if done else 0}–{max(done) if done else 0}/{goal}",
-                      *(f"{eff.get(k, '')}" for k in ("dt", "M", "sigma", "gamma", "lam")))
-    return table
+    statuses, done, cfg = [], [], {}
+    for seed_dir in sorted(config_dir.glob("seed*")):
+        try:
+            statuses.append(json.loads((seed_dir / "meta.json").read_text())["status"])
+            cfg = yaml.safe_load((seed_dir / "config.yaml").read_text())
+            done.append(len((seed_dir / "episodes.csv").read_text().splitlines()) - 1)
+        except (OSError, ValueError, KeyError, TypeError):
+            statuses.append("unreadable")
+    eff = cfg.get("effective", {})
+    return (cfg.get("task", {}).get("name", "?"), cfg.get("policy", {}).get("name", "?"),
+            *(f"{eff.get(k, '')}" for k in ("dt", "M", "sigma")), _seed_counts(statuses),
+            _episode_range(done, eff.get("episodes", "?")), config_dir.name.rsplit("-", 1)[-1])
+
+
+def _seed_counts(statuses: list[str]) -> str:
+    """'7/10 done', plus any seed neither finished nor running: '6/10 done, 1 diverged'."""
+    others = sorted(set(statuses) - {"finished", "running"})
+    return ", ".join([f"{statuses.count('finished')}/{len(statuses)} done",
+                      *(f"{statuses.count(s)} {s}" for s in others)])
+
+
+def _episode_range(done: list[int], goal: object) -> str:
+    """Episodes done per seed of the goal: '50/50', or '156–182/200' when seeds differ."""
+    if not done:
+        return f"0/{goal}"
+    low, high = min(done), max(done)
+    return f"{low}/{goal}" if low == high else f"{low}–{high}/{goal}"

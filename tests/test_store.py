@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+import yaml
 
 from acnoise_cli import snapshot
 from acnoise_cli.errors import UserError
@@ -198,3 +199,32 @@ def test_checkpoints_wait_for_checkpoint_seconds(tmp_path):
     assert rule.limit(250) == 50 and not rule.due(300, since_last=59.0)
     assert rule.due(300, since_last=60.0) and not rule.due(301, since_last=600.0)
     assert CheckpointRule().limit(250) > 10**12 and not CheckpointRule().due(0, 1e9)
+
+
+def _fake_seed(config_dir: Path, seed: int, status: str, episodes: int, task: str) -> None:
+    seed_dir = config_dir / f"seed{seed}"
+    seed_dir.mkdir(parents=True)
+    (seed_dir / "meta.json").write_text(json.dumps({"seed": seed, "status": status}))
+    eff = {"dt": 0.005, "M": 20, "sigma": 0.035, "episodes": 3000}
+    (seed_dir / "config.yaml").write_text(yaml.safe_dump(
+        {"task": {"name": task}, "policy": {"name": "autocorrelated"}, "effective": eff}))
+    (seed_dir / "episodes.csv").write_text("episode\n" + "1\n" * episodes)
+
+
+def test_runs_table_keeps_one_line_per_run_at_80_columns(tmp_path):
+    from rich.console import Console
+
+    from acnoise_cli.console import runs_table
+
+    for k, task in enumerate(("dmc_cheetah_run", "half_cheetah", "walker_gait")):
+        config_dir = tmp_path / "runs" / f"{task}-autocorrelated-dt0.005-{k}bcdef12"
+        for seed in range(10):
+            _fake_seed(config_dir, seed, "finished" if seed < 7 else "running",
+                       2999 if seed < 7 else 1234, task)
+    console = Console(width=80, record=True, color_system=None)
+    console.print(runs_table(tmp_path, 80))
+    lines = console.export_text().splitlines()
+    rows = [line for line in lines if "bcdef12" in line]
+    assert len(rows) == 3 and max(map(len, lines)) <= 80
+    assert all("7/10 done" in row and "1234–2999/3000" in row for row in rows)
+    assert [row.split()[-1] for row in rows] == ["0bcdef12", "1bcdef12", "2bcdef12"]
