@@ -6,6 +6,7 @@ derived from its seed, stepped together so one set of array operations serves al
 
 from __future__ import annotations
 
+import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
@@ -210,12 +211,13 @@ class CheckpointRule:
 
 def run_batch(cfg: DictConfig, eff: Effective, seeds: list[int], episodes: int,
               runs: list[SeedRun] | None = None, progress: ProgressFn | None = None,
-              checkpoints: CheckpointRule = CheckpointRule()) -> BatchOutcome:
-    """Train len(seeds) agents together for `episodes` episodes each (resuming if possible),
-    then play each finished one `eval_episodes` times without noise."""
+              checkpoints: CheckpointRule = CheckpointRule(),
+              start_from: Snapshot | None = None) -> BatchOutcome:
+    """Train len(seeds) agents together for `episodes` episodes each (from a loaded
+    checkpoint if given), then play each finished one `eval_episodes` times without noise."""
     trainer = BatchTrainer(cfg, eff, seeds, episodes)
-    if checkpoints.path is not None and checkpoints.path.exists():
-        resume(trainer, checkpoints.path, runs)
+    if start_from is not None:
+        resume(trainer, start_from, runs)
     log = None if runs is None else (lambda k, row: runs[k].append_episode(row))
     start = time.perf_counter()
     steps_before = trainer.loop.steps
@@ -242,9 +244,45 @@ def _loop(trainer: BatchTrainer, log, progress, checkpoints: CheckpointRule, see
             last = time.monotonic()
 
 
-def resume(trainer: BatchTrainer, checkpoint: Path, runs: list[SeedRun] | None) -> None:
+@dataclass(frozen=True)
+class Snapshot:
+    """A checkpoint as loaded: where from, and snapshot.load's (arrays, plain, extra)."""
+
+    path: Path
+    arrays: dict
+    plain: dict
+    extra: dict
+
+
+def newest_good_checkpoint(path: Path, seeds: list[int]) -> Snapshot | None:
+    """The checkpoint at path, or the previous one if that is damaged; None if neither is
+    usable. A damaged file is said on one line (stderr), with what happens instead."""
+    damaged = []
+    for candidate in (path, snapshot.previous(path)):
+        if not candidate.exists():
+            continue
+        try:
+            loaded = Snapshot(candidate, *snapshot.load(candidate))
+        except snapshot.CorruptSnapshot as err:
+            damaged.append(f"{candidate.name} is {err}" if "unreadable" in str(err)
+                           else f"{candidate.name}: {err}")
+            continue
+        if damaged:
+            _say(f"{path.parent}: {'; '.join(damaged)}; resuming from {candidate.name}")
+        return loaded
+    if damaged:
+        _say(f"{path.parent}: {'; '.join(damaged)}; no good checkpoint left, so seeds "
+             f"{', '.join(map(str, seeds))} start over")
+    return None
+
+
+def _say(line: str) -> None:
+    print(f"acnoise: {line}", file=sys.stderr)
+
+
+def resume(trainer: BatchTrainer, loaded: Snapshot, runs: list[SeedRun] | None) -> None:
     """Continue from a checkpoint: restore all state, drop episode rows logged after it."""
-    arrays, plain, extra = snapshot.load(checkpoint)
+    checkpoint, arrays, plain, extra = loaded.path, loaded.arrays, loaded.plain, loaded.extra
     if extra.get("seeds") != trainer.seeds:
         raise UserError(f"checkpoint {checkpoint} is for seeds {extra.get('seeds')}, "
                         f"not {trainer.seeds}; delete it to start over")
@@ -316,8 +354,9 @@ def _train_chunk(job: Plan, base: Path, seeds: list[int], progress: ProgressFn |
             progress(sum(len(r) for r in outcome.returns), float("nan"))
         return outcome
     ckpt = _checkpoint_path(base, seeds)
+    start_from = newest_good_checkpoint(ckpt, seeds)
     for run, seed in zip(runs, seeds, strict=True):
-        if ckpt.exists() and run.meta_path.exists():
+        if start_from is not None and run.meta_path.exists():
             run.mark_resumed()
         else:
             saved = resolved_config(job.cfg, job.effective, job.episodes)
@@ -327,7 +366,7 @@ def _train_chunk(job: Plan, base: Path, seeds: list[int], progress: ProgressFn |
                           float(job.cfg.get("checkpoint_seconds") or 0.0))
     try:
         outcome = run_batch(job.cfg, job.effective, seeds, job.episodes, runs, progress,
-                            checkpoints=rule)
+                            checkpoints=rule, start_from=start_from)
     finally:
         for run in runs:
             run.close()

@@ -4,12 +4,18 @@
 strings and lists of them go to JSON, np.random.Generators are saved by their bit
 generator's state, and nested objects are walked in turn. `restore(obj, ...)` writes the
 values back in place (arrays with `[...] =`, so views into shared buffers stay views).
+
+Each file carries a SHA-256 of its contents, and saving keeps the one it replaces beside it
+(`previous(path)`), so a file damaged on disk is detected and an older good one remains.
 """
 
 from __future__ import annotations
 
+import hashlib
 import io
 import json
+import os
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -128,19 +134,55 @@ def restore(obj, arrays: dict[str, np.ndarray], plain: dict[str, object]) -> Non
             _assign(parent, name, value)
 
 
+class CorruptSnapshot(Exception):
+    """A snapshot file that cannot be read, or whose contents fail its checksum."""
+
+
+def previous(path: Path) -> Path:
+    """Where save() keeps the snapshot it replaced."""
+    path = Path(path)
+    return path.with_name(path.name + ".prev")
+
+
+def _checksum(payload: dict[str, np.ndarray]) -> str:
+    digest = hashlib.sha256()
+    for key in sorted(payload):
+        value = np.ascontiguousarray(payload[key])
+        digest.update(f"{key}|{value.dtype.str}|{value.shape}|".encode())
+        digest.update(value.tobytes())
+    return digest.hexdigest()
+
+
 def save(path: Path, obj, extra: dict | None = None) -> None:
-    """Atomically write obj's snapshot to path (.npz, arrays + one JSON string)."""
+    """Write obj's snapshot to path (.npz: arrays, one JSON string, their checksum), keeping
+    the file it replaces as previous(path). Each rename is atomic: a crash at any point
+    leaves at least one complete snapshot."""
+    path = Path(path)
     arrays, plain = capture(obj)
     payload = {f"a/{k}": v for k, v in arrays.items()}
     payload["__plain__"] = np.array(json.dumps({"values": plain, "extra": extra or {}}))
+    payload["__checksum__"] = np.array(_checksum(payload))
     buffer = io.BytesIO()
     np.savez(buffer, **payload)
-    atomic_write_bytes(Path(path), buffer.getvalue())
+    if path.exists():
+        os.replace(path, previous(path))
+    atomic_write_bytes(path, buffer.getvalue())
 
 
 def load(path: Path) -> tuple[dict[str, np.ndarray], dict[str, object], dict]:
-    """(arrays, plain values, extra) from a snapshot file; never unpickles."""
-    with np.load(Path(path), allow_pickle=False) as data:
-        arrays = {k[2:]: data[k] for k in data.files if k.startswith("a/")}
-        meta = json.loads(str(data["__plain__"]))
+    """(arrays, plain values, extra) from a snapshot file; never unpickles.
+
+    Raises CorruptSnapshot if the file is unreadable or fails its checksum (files written
+    before checksums existed are taken as they are).
+    """
+    try:
+        with np.load(Path(path), allow_pickle=False) as data:
+            payload = {k: data[k] for k in data.files}
+        stored = payload.pop("__checksum__", None)
+        meta = json.loads(str(payload["__plain__"]))
+    except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile) as err:
+        raise CorruptSnapshot(f"unreadable ({type(err).__name__})") from None
+    if stored is not None and str(stored) != _checksum(payload):
+        raise CorruptSnapshot("its checksum does not match its contents")
+    arrays = {k[2:]: v for k, v in payload.items() if k.startswith("a/")}
     return arrays, meta["values"], meta["extra"]

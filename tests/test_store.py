@@ -8,6 +8,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 import yaml
@@ -228,3 +229,47 @@ def test_runs_table_keeps_one_line_per_run_at_80_columns(tmp_path):
     assert len(rows) == 3 and max(map(len, lines)) <= 80
     assert all("7/10 done" in row and "1234–2999/3000" in row for row in rows)
     assert [row.split()[-1] for row in rows] == ["0bcdef12", "1bcdef12", "2bcdef12"]
+
+
+def _as_if_killed_after_its_last_checkpoint(root):
+    """A finished run made to look interrupted: its seeds' status back to running."""
+    for seed_dir in seed_dirs(root):
+        meta = json.loads((seed_dir / "meta.json").read_text())
+        (seed_dir / "meta.json").write_text(json.dumps({**meta, "status": "running"}))
+
+
+@pytest.mark.parametrize("damaged", [["checkpoint"], ["checkpoint", "previous"]])
+def test_a_corrupt_checkpoint_is_recovered_and_the_numbers_equal_the_uninterrupted_run(
+        cli, tmp_path, damaged):
+    whole, root = tmp_path / "whole", tmp_path / "damaged"
+    for where in (whole, root):
+        assert cli(*TRAIN, f"results_dir={where}")[0] == 0
+    (ckpt,) = root.glob("runs/*/checkpoint-*.npz")
+    files = {"checkpoint": ckpt, "previous": snapshot.previous(ckpt)}
+    _as_if_killed_after_its_last_checkpoint(root)
+    for name in damaged:
+        files[name].write_bytes(np.random.default_rng(0).bytes(100))
+    code, _, err = cli(*TRAIN, f"results_dir={root}")
+    assert code == 0
+    said = [line for line in err.splitlines() if line.startswith("acnoise: ")]
+    assert len(said) == 1 and f"{ckpt.name} is unreadable" in said[0]
+    assert ("start over" in said[0]) == (len(damaged) == 2)
+    assert ("resuming from" in said[0]) == (len(damaged) == 1)
+    pd.testing.assert_frame_equal(returns(root), returns(whole))
+    assert all(json.loads((d / "meta.json").read_text())["status"] == "finished"
+               for d in seed_dirs(root))
+
+
+def test_a_checkpoint_whose_contents_changed_fails_its_checksum(tmp_path):
+    from types import SimpleNamespace
+
+    path = tmp_path / "c.npz"
+    snapshot.save(path, SimpleNamespace(w=np.arange(3.0)))
+    snapshot.save(path, SimpleNamespace(w=np.arange(4.0)))  # the first is kept as previous
+    assert snapshot.load(snapshot.previous(path))[0]["w"].shape == (3,)
+    with np.load(path) as data:
+        payload = {k: data[k] for k in data.files}
+    payload["a/w"] = payload["a/w"] + 1  # a well-formed file with other numbers
+    np.savez(path, **payload)
+    with pytest.raises(snapshot.CorruptSnapshot, match="checksum"):
+        snapshot.load(path)
