@@ -82,6 +82,43 @@ def final_scores(runs: pd.DataFrame, fraction: float = 0.1, value: str = "return
     return table.iloc[-tail:].mean(axis=0).to_numpy()
 
 
+def final_by_seed(runs: pd.DataFrame, fraction: float = 0.1) -> pd.Series:
+    """final_scores indexed by seed (for pairing two arms' seeds)."""
+    return pd.Series(final_scores(runs, fraction), index=seed_matrix(runs).columns)
+
+
+def paired_difference(a: pd.Series, b: pd.Series, rng: np.random.Generator
+                      ) -> dict[str, float]:
+    """Mean over seeds of a − b, seeds paired by index (those in both), with a 95 %
+    bootstrap CI over the pairs: diff, diff_low, diff_high, n_pairs."""
+    common = a.index.intersection(b.index)
+    if common.empty:
+        return {"diff": np.nan, "diff_low": np.nan, "diff_high": np.nan, "n_pairs": 0}
+    est, low, high = bootstrap_ci((a[common] - b[common]).to_numpy()[:, None], "mean", rng)
+    return {"diff": float(est[0]), "diff_low": float(low[0]), "diff_high": float(high[0]),
+            "n_pairs": len(common)}
+
+
+def late_rise(runs: pd.DataFrame, rng: np.random.Generator, fraction: float = 0.2
+              ) -> dict[str, float]:
+    """Whether a curve still rises at its end. Per seed, the change of return across its
+    last `fraction` of episodes (the least-squares slope there × their count), and the gain
+    from its first 10 % of episodes to its last 10 %; each as a mean over seeds, the change
+    with a 95 % bootstrap CI: rise, rise_low, rise_high, gain."""
+    table = seed_matrix(runs)
+    width = int(round(len(table) * fraction))
+    if width < 2:
+        return {"rise": np.nan, "rise_low": np.nan, "rise_high": np.nan, "gain": np.nan}
+    last = table.iloc[-width:].to_numpy()
+    x = np.arange(width) - (width - 1) / 2
+    change = width * (x @ (last - last.mean(axis=0))) / (x @ x)
+    est, low, high = bootstrap_ci(change[:, None], "mean", rng)
+    tenth = max(1, int(round(len(table) * 0.1)))
+    gain = (table.iloc[-tenth:].mean(axis=0) - table.iloc[:tenth].mean(axis=0)).mean()
+    return {"rise": float(est[0]), "rise_low": float(low[0]), "rise_high": float(high[0]),
+            "gain": float(gain)}
+
+
 def episodes_to_threshold(runs: pd.DataFrame, threshold: float, block: int = 10) -> np.ndarray:
     """Per seed: the first episode whose block mean of returns reaches threshold (NaN: never)."""
     table = block_means(seed_matrix(runs), block)

@@ -11,7 +11,15 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .aggregate import bootstrap_ci, final_scores, learning_curve, summarize
+from .aggregate import (
+    bootstrap_ci,
+    final_by_seed,
+    final_scores,
+    late_rise,
+    learning_curve,
+    paired_difference,
+    summarize,
+)
 from .config import compose_config
 from .errors import UserError
 from .results import atomic_write_text, load_config_dir, load_evaluations, load_seed_dirs
@@ -21,6 +29,12 @@ SMOOTHNESS_COLUMNS = ("mean_sq_action_increment", "action_increment_rate", "mean
 SMOOTHNESS_PANEL = "mean_sq_action_increment"  # drawn under each learning panel
 CURVE_STATISTICS = ("mean", "iqm")
 CURVE_AXES = ("episode", "sim_time_s")
+# Fewer episodes per seed than this, and the last 10 % (the final return) is one episode
+# and the last 20 % (whether the curve still rises) two: too few to judge.
+MIN_EPISODES_TO_JUDGE = 20
+# A curve has flattened when, with 95 % confidence, its last 20 % of episodes add less than
+# this share of what it gained from its first 10 % to its last.
+FLAT_SHARE = 0.1
 
 
 def _panel_meta(panel: str) -> dict:
@@ -56,7 +70,8 @@ def panel_data(panel: str, arms: dict[str, dict | str], statistic: str = "mean",
     meta = _panel_meta(panel)
     rng = np.random.default_rng(seed)
     eval_rng = np.random.default_rng([seed, 1])  # its own: the other CIs stay as before
-    curves, rows = {}, []
+    judge_rng = np.random.default_rng([seed, 2])  # likewise for the verdict's statistics
+    curves, rows, finals = {}, [], {}
     for arm, store in arms.items():
         ok, missing = arm_runs(store)
         bad = set(missing)
@@ -72,6 +87,7 @@ def panel_data(panel: str, arms: dict[str, dict | str], statistic: str = "mean",
                                              statistic=statistic)
                        for value in ("return", SMOOTHNESS_PANEL)}
         summary = summarize(ok, rng, meta["threshold"], meta["block"])
+        finals[arm] = final_by_seed(ok)
         first = ok.iloc[0]
         finished = sorted(set(ok["seed"]))
         rows.append({"panel": panel, "arm": arm, "dt": first["dt"], "M": first["M"],
@@ -82,8 +98,13 @@ def panel_data(panel: str, arms: dict[str, dict | str], statistic: str = "mean",
                      "episodes": int(ok["episode"].max()), "excluded_seeds": str(bad),
                      **_smoothness(ok, rng),
                      **_noise_free(load_evaluations(
-                         [store_path(store) / f"seed{s}" for s in finished]), eval_rng)})
-    return curves, pd.DataFrame(rows)
+                         [store_path(store) / f"seed{s}" for s in finished]), eval_rng),
+                     **late_rise(ok, judge_rng)})
+    table = pd.DataFrame(rows)
+    if {"white", "autocorrelated"} <= set(finals):  # the same numbers on both arms' rows
+        paired = paired_difference(finals["autocorrelated"], finals["white"], judge_rng)
+        table = table.assign(**paired)
+    return curves, table
 
 
 def _smoothness(runs: pd.DataFrame, rng: np.random.Generator) -> dict[str, float]:
@@ -127,15 +148,12 @@ def _verdict(table: pd.DataFrame) -> list[str]:
         return ["Not judged: an arm has no finished seeds."]
     w = table.set_index("arm").loc["white"]
     a = table.set_index("arm").loc["autocorrelated"]
-    overlap = a["final_low"] <= w["final_high"] and w["final_low"] <= a["final_high"]
     lines = [f"Final return: white {w['final_return']:.1f} [{w['final_low']:.1f}, "
              f"{w['final_high']:.1f}], autocorrelated {a['final_return']:.1f} "
-             f"[{a['final_low']:.1f}, {a['final_high']:.1f}] (95 % bootstrap CI over seeds)."]
-    if overlap:
-        lines.append("The CIs overlap: consistent with equal final performance.")
-    else:
-        better = "autocorrelated" if a["final_return"] > w["final_return"] else "white"
-        lines.append(f"The CIs do not overlap: {better} ends higher.")
+             f"[{a['final_low']:.1f}, {a['final_high']:.1f}] (95 % bootstrap CI over seeds).",
+             f"Paired difference, autocorrelated − white ({int(w['n_pairs'])} seeds paired by "
+             f"index): {w['diff']:.1f} [{w['diff_low']:.1f}, {w['diff_high']:.1f}].",
+             final_verdict(w, a)]
     lines.append(f"Mean ‖a_t − a_{{t−1}}‖² per step, last 10 %: white "
                  f"{w['mean_sq_action_increment']:.3g}, autocorrelated "
                  f"{a['mean_sq_action_increment']:.3g} (smaller: smoother control).")
@@ -150,6 +168,31 @@ def _verdict(table: pd.DataFrame) -> list[str]:
     if np.isfinite(ew) and np.isfinite(ea) and ew > 0:
         lines.append(f"Autocorrelated / white episodes to threshold: {ea / ew:.2f}.")
     return lines
+
+
+def final_verdict(w, a) -> str:
+    """Whether the final returns differ, by the paired CI, once the curves have flattened.
+
+    w, a: the white and autocorrelated arms' summary rows (episodes, rise, rise_low,
+    rise_high, gain; and diff, diff_low, diff_high, the same on both).
+    """
+    episodes = min(int(w["episodes"]), int(a["episodes"]))
+    if episodes < MIN_EPISODES_TO_JUDGE:
+        return (f"Too few episodes to judge the final performance: {episodes} per seed "
+                f"(at least {MIN_EPISODES_TO_JUDGE}, and curves that no longer rise).")
+    rising = [f"{name} {row['rise']:+.1f} [{row['rise_low']:+.1f}, {row['rise_high']:+.1f}] "
+              f"after a gain of {row['gain']:+.1f}" for name, row in (("white", w),
+                                                                ("autocorrelated", a))
+              if not row["rise_high"] < FLAT_SHARE * max(row["gain"], 0.0)]
+    if rising:
+        return ("Too few episodes to judge the final performance: the curves have not "
+                f"flattened. Change over the last 20 % of episodes: {'; '.join(rising)} "
+                f"(flat: the CI's upper end below {FLAT_SHARE:.0%} of the gain).")
+    if w["diff_low"] <= 0 <= w["diff_high"]:
+        return ("The paired CI of the difference covers 0: no difference in final return "
+                "is detected with these seeds.")
+    better = "autocorrelated" if w["diff"] > 0 else "white"
+    return f"The paired CI of the difference excludes 0: {better} ends higher."
 
 
 def render(out_dir: Path, statistic: str | None = None, x: str | None = None) -> list[Path]:

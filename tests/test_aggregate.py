@@ -10,7 +10,9 @@ from acnoise_cli.aggregate import (
     episodes_to_threshold,
     final_scores,
     iqm,
+    late_rise,
     learning_curve,
+    paired_difference,
     summarize,
 )
 
@@ -70,3 +72,31 @@ def test_episodes_to_threshold_and_summary():
     s = summarize(runs, np.random.default_rng(0), threshold=50.0)
     assert s["seeds_reaching"] == 2 and s["n_seeds"] == 3
     assert s["final_low"] <= s["final_return"] <= s["final_high"]
+
+
+def saturating_runs(n_seeds=10, episodes=200, offset=0.0, tau=10.0, seed=0):
+    """Returns 100 (1 − e^(−episode/τ)) + offset, with noise per seed and per episode."""
+    rng = np.random.default_rng(seed)
+    e = np.arange(1, episodes + 1)
+    rows = [pd.DataFrame({"seed": s, "episode": e, "sim_time_s": e * 20.0,
+                          "return": 100 * (1 - np.exp(-e / tau)) + offset + rng.normal(0, 2)
+                          + rng.normal(0, 5, episodes)}) for s in range(n_seeds)]
+    return pd.concat(rows, ignore_index=True)
+
+
+def test_late_rise_measures_a_rising_curve_and_a_flat_one():
+    rising = late_rise(synthetic_runs(), np.random.default_rng(0))
+    # 0 → 100 over 100 episodes: slope 1 per episode, × the last 20 % (20 episodes).
+    assert rising["rise"] == pytest.approx(20) and rising["gain"] == pytest.approx(90)
+    flat = late_rise(saturating_runs(), np.random.default_rng(0))
+    assert flat["rise_low"] < 0 < flat["rise_high"] < 0.1 * flat["gain"]
+    first_tenth = 100 * (1 - np.exp(-np.arange(1, 21) / 10)).mean()  # episodes 1-20 of 200
+    # Episode noise (σ 5): the gain's sd is 5 √(2/20) / √10 = 0.5 over 20 episodes, 10 seeds.
+    assert flat["gain"] == pytest.approx(100 - first_tenth, abs=3 * 0.5)
+
+
+def test_paired_difference_pairs_seeds_by_index():
+    a = pd.Series([1.0, 2.0, 3.0, 10.0], index=[0, 1, 2, 7])
+    b = pd.Series([0.0, 1.0, 2.0, 5.0], index=[0, 1, 2, 9])
+    out = paired_difference(a, b, np.random.default_rng(0))
+    assert out["n_pairs"] == 3 and out["diff"] == out["diff_low"] == out["diff_high"] == 1.0
