@@ -137,9 +137,9 @@ def test_seed_k_of_a_batch_equals_seed_k_alone_bit_for_bit():
     cfg = compose_config(["algo=acer", "dt=0.1", "algo.memory=500", "algo.learning_starts=50",
                           "algo.batch_windows=8"])
     eff = effective_setup(cfg)
-    batch = run_batch(cfg, eff, [3, 4, 5], episodes=2)
-    alone = run_batch(cfg, eff, [4], episodes=2)
-    assert batch.returns[1] == alone.returns[0] and batch.returns[0] != batch.returns[1]
+    batch = run_batch(cfg, eff, list(range(10)), episodes=2)  # a full Fig. 3 arm's batch
+    alone = run_batch(cfg, eff, [9], episodes=2)
+    assert batch.returns[9] == alone.returns[0] and batch.returns[8] != batch.returns[9]
 
 
 def test_acer_trains_half_cheetah():

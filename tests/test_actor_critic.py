@@ -75,10 +75,10 @@ def test_step_sizes_and_traces_follow_the_setup():
 def test_seed_k_of_a_batch_equals_seed_k_alone(policy):
     cfg = compose_config([f"policy={policy}", "dt=0.05"])
     eff = effective_setup(cfg)
-    batch = run_batch(cfg, eff, [3, 4, 5], episodes=2)
-    alone = run_batch(cfg, eff, [4], episodes=2)
-    assert batch.returns[1] == alone.returns[0]
-    assert batch.returns[0] != batch.returns[1]  # different seeds, different numbers
+    batch = run_batch(cfg, eff, list(range(10)), episodes=2)  # a full Fig. 3 arm's batch
+    alone = run_batch(cfg, eff, [9], episodes=2)
+    assert batch.returns[9] == alone.returns[0]
+    assert batch.returns[8] != batch.returns[9]  # different seeds, different numbers
     assert all(len(r) == 2 for r in batch.returns)
 
 

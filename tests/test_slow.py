@@ -27,10 +27,18 @@ def test_reproduce_through_hydras_submitit_local_launcher(cli_process, tmp_path)
 THRESHOLD = 100.0  # of 200: the pole held up (cos θ ≈ 1) for well over half of the 20 s
 
 
+def _require(condition: bool, what: str) -> None:
+    """A precondition: it fails the test outright (pytest.fail), so an xfail(raises=
+    AssertionError) never takes a crash or a broken path for the expected failure."""
+    if not condition:
+        pytest.fail(f"precondition: {what}")
+
+
 def _final(root, dt):
     frame = load(root)
-    runs = frame[frame["dt"] == dt]
-    assert (runs["status"] == "finished").all() and runs["seed"].nunique() == 10
+    runs = frame[frame["dt"] == dt] if not frame.empty else frame
+    _require(not runs.empty and (runs["status"] == "finished").all()
+             and runs["seed"].nunique() == 10, f"10 finished seeds at dt={dt} in {root}")
     finals = final_scores(runs)
     est, low, high = bootstrap_ci(finals[:, None], "mean", np.random.default_rng(0))
     return finals, est[0], low[0], high[0]
@@ -50,21 +58,23 @@ def test_coarse_white_noise_swings_up_and_balances_on_the_quick_profile(cli, tmp
     assert mean >= THRESHOLD and low > 0, (mean, low, high, finals)
 
 
-@pytest.mark.xfail(strict=True, reason=(
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
     "measured gap from the paper (issue #3): at seeds 0-9 both arms swing up and balance, "
     "but the fine arm ends lower (seeds 130-176, white's 170-179): fine 165.2 [155.8, 171.7] "
     "vs white 177.3 [175.5, 178.4]; with 30 seeds per arm the CIs overlap (README)"))
 def test_fine_step_reaches_the_same_final_performance_on_the_paper_profile(cli, tmp_path):
     """Paper's second row, derived (δ = 0.01, M = 10, ...), against the first: ~6 minutes.
 
-    Strict xfail: it records the measured gap, and turns red once the claim holds (then
-    drop the mark).
+    Strict xfail on an AssertionError only: it records the measured gap, and turns red once
+    the claim holds (then drop the mark). The run and both arms' swing-up are preconditions
+    (pytest.fail), so a crash or a broken paper-profile path is a failure, never the
+    expected one.
     """
     code, _, err = cli("reproduce", "fig3b", "profile=paper", f"results_dir={tmp_path}")
-    assert code == 0, err
+    _require(code == 0, f"reproduce exits 0 (got {code}: {err[-300:]})")
     _, white, w_low, w_high = _final(tmp_path, 0.1)
     _, fine, f_low, f_high = _final(tmp_path, 0.01)
-    assert white >= THRESHOLD and fine >= THRESHOLD
+    _require(white >= THRESHOLD and fine >= THRESHOLD, f"both arms swing up ({white}, {fine})")
     assert f_low <= w_high and w_low <= f_high  # 95 % CIs overlap: same final performance
 
 
@@ -164,9 +174,9 @@ def test_walker_learns_to_stay_up_longer_on_the_quick_profile(cli, tmp_path):
 
 
 @pytest.mark.parametrize("arm", ["white", "autocorrelated"])
-def test_gait_walker_moves_forward_without_falling_on_the_quick_profile(cli, tmp_path, arm):
-    """`fig3c_gait`'s arms (walker + reference gait, δ = 0.03), 200 episodes: ~30 min each
-    (estimated; not yet run with this ACER).
+def test_gait_walker_still_walks_after_training_regression_guard(cli, tmp_path, arm):
+    """A regression guard, not a learning test: `fig3c_gait`'s arms (walker + reference
+    gait, δ = 0.03), 200 episodes: ~30 min each (estimated; not yet run with this ACER).
 
     The trained policy mean, played without noise after training (10 episodes per seed),
     walks the whole 12 s in every episode of every seed, forward at over 0.5 m/s (per

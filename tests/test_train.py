@@ -91,3 +91,17 @@ def test_read_only_results_dir_is_a_clear_error(cli, tmp_path):
     blocker.write_text("")
     code, _, err = cli("train", "profile=smoke", f"results_dir={blocker}/sub")
     assert code == 2 and "not writable" in err
+
+
+def test_batch_size_changes_no_number_through_the_cli(cli, tmp_path):
+    """batch_size is outside a run's identity: one seed per batch gives the default's numbers."""
+    frames = []
+    for name, extra in (("batched", []), ("one_by_one", ["batch_size=1"])):
+        root = tmp_path / name
+        code, _, err = cli("train", "dt=0.1", "seeds=3", "episodes=3", *extra,
+                           f"results_dir={root}")
+        assert code == 0, err
+        frames.append(load(root).sort_values(["seed", "episode"])[["seed", "episode", "return"]]
+                      .reset_index(drop=True))
+    pd.testing.assert_frame_equal(*frames)
+    assert frames[0]["return"].nunique() > 3  # the seeds differ
