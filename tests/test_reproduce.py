@@ -1,8 +1,10 @@
 """`acnoise reproduce`, `plot` and `runs` end to end into a temp dir."""
 
 import json
+from pathlib import Path
 
 import pandas as pd
+import pytest
 
 
 def test_reproduce_fig3b_smoke_writes_figure_and_summaries(cli, tmp_path):
@@ -33,6 +35,16 @@ def test_reproduce_fig3b_smoke_writes_figure_and_summaries(cli, tmp_path):
     code, listing, _ = cli("runs", str(tmp_path))
     assert code == 0
     assert set(manifest["panels"]["fig3b"]) == {"white", "autocorrelated"}
+
+    # A diverged seed is counted as excluded, and kept out of every number.
+    white = Path(manifest["panels"]["fig3b"]["white"]["path"])
+    meta = json.loads((white / "seed1" / "meta.json").read_text())
+    (white / "seed1" / "meta.json").write_text(json.dumps({**meta, "status": "diverged"}))
+    assert cli("plot", str(out_dir))[0] == 0
+    after = pd.read_csv(out_dir / "summary.csv").set_index("arm").loc["white"]
+    seed0 = pd.read_csv(white / "seed0" / "episodes.csv")["return"].iloc[-1]  # 3 episodes
+    assert (after["n_seeds"], after["excluded_seeds"]) == (1, "[1]")
+    assert after["final_return"] == pytest.approx(seed0)
 
 
 def test_reproduce_summarises_only_the_seeds_asked_for(cli, tmp_path):

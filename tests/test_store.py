@@ -273,3 +273,30 @@ def test_a_checkpoint_whose_contents_changed_fails_its_checksum(tmp_path):
     np.savez(path, **payload)
     with pytest.raises(snapshot.CorruptSnapshot, match="checksum"):
         snapshot.load(path)
+
+
+def test_an_atomic_write_that_fails_leaves_the_old_file_and_no_temp_file(tmp_path, monkeypatch):
+    from acnoise_cli.results import atomic_write_text
+
+    target = tmp_path / "meta.json"
+    atomic_write_text(target, "old")
+
+    def fail(*args):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(os, "replace", fail)
+    with pytest.raises(OSError, match="No space"):
+        atomic_write_text(target, "new")
+    assert target.read_text() == "old" and sorted(p.name for p in tmp_path.iterdir()) == [
+        "meta.json"]
+
+
+def test_a_partial_last_episode_row_is_skipped_and_reported(cli, tmp_path, capsys):
+    assert cli("train", "dt=0.1", "seeds=1", "episodes=3", f"results_dir={tmp_path}")[0] == 0
+    (log,) = [d / "episodes.csv" for d in seed_dirs(tmp_path)]
+    with log.open("a") as handle:
+        handle.write("4,800,80.0,12.5")  # a kill mid-write: the row's first four fields
+    capsys.readouterr()
+    frame = load(tmp_path)
+    assert frame["episode"].tolist() == [1, 2, 3]
+    assert "ignoring 1 partial episode rows" in capsys.readouterr().err
