@@ -1,0 +1,66 @@
+"""Regression anchor: smoke runs whose returns must stay bit-identical on the pinned stack.
+
+The anchor (tests/anchor.json) records the SHA-256 of each run's returns with the
+constraints.txt it was recorded under. A change of code that moves any number, on the
+same pins, fails here; re-record deliberately, with a commit that says why:
+
+    .venv/bin/python tests/test_anchor.py --record
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import platform
+import sys
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+ANCHOR = Path(__file__).with_name("anchor.json")
+PINNED = ("numpy", "numba", "torch", "scipy", "gymnasium", "mujoco")
+RUNS = {  # name: (overrides, seeds, episodes)
+    "actor_critic_cartpole_smoke": (["profile=smoke"], [0, 1], 3),
+    "acer_cartpole": (["algo=acer", "dt=0.1", "algo.memory=500", "algo.learning_starts=50",
+                       "algo.batch_windows=8"], [0, 1], 2),
+}
+
+
+def _pins() -> dict[str, str]:
+    lines = (ROOT / "constraints.txt").read_text().splitlines()
+    pins = dict(line.split("==", 1) for line in lines if "==" in line)
+    return {name: pins[name] for name in PINNED}
+
+
+def _returns_digest(overrides: list[str], seeds: list[int], episodes: int) -> str:
+    from acnoise_cli.config import compose_config, effective_setup
+    from acnoise_cli.runner import run_batch
+
+    cfg = compose_config([*overrides, "eval_episodes=0"])
+    out = run_batch(cfg, effective_setup(cfg), seeds, episodes)
+    return hashlib.sha256(np.asarray(out.returns, dtype=np.float64).tobytes()).hexdigest()
+
+
+def _record() -> None:
+    anchor = {"pins": _pins(), "machine": platform.machine(),
+              "returns_sha256": {name: _returns_digest(*run) for name, run in RUNS.items()}}
+    ANCHOR.write_text(json.dumps(anchor, indent=2) + "\n")
+
+
+@pytest.mark.parametrize("name", list(RUNS))
+def test_smoke_returns_are_bit_identical_to_the_anchor(name):
+    anchor = json.loads(ANCHOR.read_text())
+    assert anchor["pins"] == _pins(), ("constraints.txt changed since the anchor was "
+                                       "recorded: re-record it (module docstring)")
+    installed = {n: metadata.version(n).split("+")[0] for n in PINNED}  # 2.13.0+cpu: 2.13.0
+    if installed != anchor["pins"] or platform.machine() != anchor["machine"]:
+        pytest.skip(f"the anchor holds on {anchor['machine']} with constraints.txt's pins; "
+                    f"installed: {platform.machine()}, {installed}")
+    assert _returns_digest(*RUNS[name]) == anchor["returns_sha256"][name]
+
+
+if __name__ == "__main__" and sys.argv[1:] == ["--record"]:
+    _record()
