@@ -3,8 +3,9 @@
 1. Every noise kind: stationary variance σ², lag differences E(ξ_t − ξ_{t−i})² (eq. 8 for
    the moving average: 2iσ²/M), zero correlation at lags ≥ M (moving average), power
    (eq. 11–15). Each estimate is a mean over independent env rows, so its CI is
-   mean ± 1.96·sd/√n; a check fails when the formula lies outside the CI widened by Z_FAIL/1.96
-   (the CI is what is shown; failing needs a miss beyond 5 standard errors).
+   mean ± 1.96·sd/√n (what is shown). A check fails when the formula lies more than z
+   standard errors away, z set for the whole family of checks (Bonferroni): with every
+   formula right, all of them pass together with probability ≥ 1 − FAMILY_ALPHA.
 2. Cart-Pole under the fixed policy g ≡ 0: the conditional variance V[s(τ+Δ) | s(τ)] at
    several δ, with noise of equal power (M scaled by eq. 32) and with white noise of
    unchanged σ. Eq. 27 says the first stays constant and the second shrinks ∝ δ.
@@ -13,16 +14,17 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
+from scipy import stats
 
 from .envs.cartpole import CartPoleSwingUpBatch
 from .noise import make_noise
 
 Z_CI = 1.96
-Z_FAIL = 5.0
+FAMILY_ALPHA = 0.01  # chance that some right formula fails, over all checks of a run
 STATE_NAMES = ("x", "x_dot", "theta", "theta_dot")
 
 
@@ -38,17 +40,24 @@ class Check:
     se: float
     # Allowed relative model error on top of sampling error (eq. 27 is a linearisation).
     model_tol: float = 0.0
+    z_fail: float = 5.0  # standard errors a miss may reach, until family_judged() sets it
 
     @property
     def ok(self) -> bool:
-        return abs(self.measured - self.expected) <= Z_FAIL * self.se + self.model_tol * abs(
+        return abs(self.measured - self.expected) <= self.z_fail * self.se + self.model_tol * abs(
             self.expected)
 
     def row(self) -> dict:
         return {"group": self.group, "quantity": self.quantity, "formula": self.formula,
                 "expected": self.expected, "measured": self.measured,
                 "ci_low": self.measured - Z_CI * self.se, "ci_high": self.measured + Z_CI * self.se,
-                "ok": self.ok}
+                "z_fail": self.z_fail, "model_tol": self.model_tol, "ok": self.ok}
+
+
+def family_judged(checks: list[Check], alpha: float = FAMILY_ALPHA) -> list[Check]:
+    """The checks with z_fail for a family-wise error rate alpha: two-sided, Bonferroni."""
+    z = float(stats.norm.isf(alpha / (2 * len(checks))))
+    return [replace(check, z_fail=z) for check in checks]
 
 
 def _mean_se(samples: np.ndarray) -> tuple[float, float]:

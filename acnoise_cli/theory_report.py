@@ -13,7 +13,7 @@ from .config import number, whole
 from .console import console
 from .errors import UserError
 from .results import atomic_write_text, check_writable
-from .theory import cartpole_checks, noise_checks
+from .theory import cartpole_checks, family_judged, noise_checks
 
 
 def _settings(cfg: DictConfig) -> dict:
@@ -55,7 +55,7 @@ def run_check_theory(cfg: DictConfig) -> bool:
     cp_checks, variance = cartpole_checks(settings["dts"], settings["ref_dt"],
                                           settings["sigma"], settings["horizon_s"],
                                           settings["n_envs"], settings["seed"])
-    rows = pd.DataFrame([c.row() for c in [*checks, *cp_checks]])
+    rows = pd.DataFrame([c.row() for c in family_judged([*checks, *cp_checks])])
     console.print(_table(rows))
     atomic_write_text(out_dir / "checks.csv", rows.to_csv(index=False))
     atomic_write_text(out_dir / "cartpole_variance.csv", variance.to_csv(index=False))

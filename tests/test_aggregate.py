@@ -3,6 +3,7 @@
 import numpy as np
 import pandas as pd
 import pytest
+from scipy import stats
 
 from acnoise_cli.aggregate import (
     block_means,
@@ -40,9 +41,17 @@ def test_bootstrap_ci_brackets_the_mean_and_is_reproducible():
     np.testing.assert_array_equal(a[1], b[1])
     est, low, high = a
     assert np.all(low < est) and np.all(est < high)
-    # The percentile CI of a mean of 20 is close to ±1.96 s/√20.
+    # The percentile bootstrap of a mean of n = 20 resamples s/√n with s the plug-in sd
+    # (ddof 0): its 95 % half-width is ≈ 1.96 s/√n. Its Monte Carlo error, from B = 2000
+    # resamples: each 2.5 % quantile has sd √(p(1−p)/B)/φ(1.96) standard errors, so the
+    # half-width's relative sd is that /(1.96 √2) ≈ 2.2 %. Four of them: rtol 4 sd ≈ 9 %,
+    # where a 90 % CI (half-width × 0.84) is 16 % off.
     half = (high - low) / 2
-    np.testing.assert_allclose(half, 1.96 * scores.std(axis=0, ddof=1) / np.sqrt(20), rtol=0.25)
+    p, B = 0.025, 2000
+    rel_sd = np.sqrt(p * (1 - p) / B) / stats.norm.pdf(1.96) / (1.96 * np.sqrt(2))
+    expected = 1.96 * scores.std(axis=0, ddof=0) / np.sqrt(20)
+    np.testing.assert_allclose(half, expected, rtol=4 * rel_sd)
+    assert not np.allclose(half, 1.645 / 1.96 * expected, rtol=4 * rel_sd)  # a 90 % CI
 
 
 def test_single_seed_and_constant_columns_give_degenerate_intervals():
