@@ -61,12 +61,14 @@ def train_cmd(ctx: typer.Context) -> None:
 
 
 def _train_job(cfg) -> None:
+    from .config import progress_interval
     from .console import console, summary_table, training_progress
     from .reproduce import arm_config
     from .runner import plan, train
 
     job = plan(arm_config(cfg))
-    with training_progress(job.label, len(job.seeds) * job.episodes) as on_episodes:
+    with training_progress(job.label, len(job.seeds) * job.episodes,
+                           interval_s=progress_interval(job.cfg)) as on_episodes:
         outcome = train(job, progress=on_episodes)
     console.print(summary_table(outcome))
 

@@ -97,6 +97,11 @@ def whole(name: str, value: object, *, minimum: int = 1, allow_none: bool = Fals
     return int(value)
 
 
+def progress_interval(cfg: DictConfig) -> float:
+    """Seconds between plain progress lines off a terminal (progress_every_s > 0)."""
+    return number("progress_every_s", cfg.get("progress_every_s", 60.0), minimum=0)
+
+
 # --- effective setup -------------------------------------------------------------------
 
 

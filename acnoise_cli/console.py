@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from collections import deque
 from contextlib import contextmanager
 
@@ -17,9 +18,9 @@ console = Console(stderr=True)
 
 
 @contextmanager
-def training_progress(label: str, total: int, window: int = 20):
+def training_progress(label: str, total: int, window: int = 20, interval_s: float = 60.0):
     """Yields an on_episodes(count, mean_return) callback for runner.train: one bar."""
-    with parallel_progress([label], [total], window) as on_labelled:
+    with parallel_progress([label], [total], window, interval_s) as on_labelled:
         yield lambda count, mean_return: on_labelled(label, count, mean_return)
 
 
@@ -70,20 +71,71 @@ def _progress_bar() -> Progress:
 
 
 @contextmanager
-def parallel_progress(labels: list[str], totals: list[int], window: int = 20):
-    """Yields on_episodes(label, count, mean_return) driving one bar per label."""
+def parallel_progress(labels: list[str], totals: list[int], window: int = 20,
+                      interval_s: float = 60.0):
+    """Yields on_episodes(label, count, mean_return): one live bar per label on a terminal;
+    elsewhere (CI logs, SLURM .out files) a plain line per label every interval_s seconds."""
     recent = {label: deque(maxlen=window) for label in labels}
+
+    def recent_return(label: str) -> str:
+        return f"{np.mean(recent[label]):.1f}" if recent[label] else "–"
+
+    def remember(label: str, count: int, mean_return: float) -> None:
+        if np.isfinite(mean_return):
+            recent[label].extend([mean_return] * count)
+
+    if not console.is_terminal:
+        with _plain_progress(labels, totals, recent_return, interval_s) as advance:
+            def on_plain(label: str, count: int, mean_return: float) -> None:
+                remember(label, count, mean_return)
+                advance(label, count)
+
+            yield on_plain
+        return
     with _progress_bar() as bar:
         tasks = {label: bar.add_task(label, total=total, ret="–")
                  for label, total in zip(labels, totals, strict=True)}
 
         def on_episodes(label: str, count: int, mean_return: float) -> None:
-            if np.isfinite(mean_return):
-                recent[label].extend([mean_return] * count)
-            shown = f"{np.mean(recent[label]):.1f}" if recent[label] else "–"
-            bar.update(tasks[label], advance=count, ret=shown)
+            remember(label, count, mean_return)
+            bar.update(tasks[label], advance=count, ret=recent_return(label))
 
         yield on_episodes
+
+
+@contextmanager
+def _plain_progress(labels, totals, recent_return, interval_s: float):
+    """advance(label, count); prints 'label: done/total episodes, ETA, recent return' lines
+    for every label at most every interval_s seconds, and once more at the end."""
+    done = dict.fromkeys(labels, 0)
+    goal = dict(zip(labels, totals, strict=True))
+    start = time.monotonic()
+    last = [start]
+
+    def report() -> None:
+        elapsed = time.monotonic() - start
+        for label in labels:
+            rate = done[label] / elapsed if elapsed > 0 else 0.0
+            eta = (f"{_clock((goal[label] - done[label]) / rate)}" if rate > 0
+                   else "–") if done[label] < goal[label] else "done"
+            console.print(f"{label}: {done[label]}/{goal[label]} episodes, ETA {eta}, "
+                          f"recent return {recent_return(label)}", highlight=False,
+                          soft_wrap=True)
+        last[0] = time.monotonic()
+
+    def advance(label: str, count: int) -> None:
+        done[label] += count
+        if time.monotonic() - last[0] >= interval_s:
+            report()
+
+    yield advance
+    report()
+
+
+def _clock(seconds: float) -> str:
+    """h:mm:ss."""
+    whole = int(round(seconds))
+    return f"{whole // 3600}:{whole % 3600 // 60:02d}:{whole % 60:02d}"
 
 
 def runs_table(root, width: int = 80) -> Table:

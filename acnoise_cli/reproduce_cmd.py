@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .config import compose_config, group_options
+from .config import compose_config, group_options, progress_interval
 from .console import console, parallel_progress
 from .figure3 import render
 from .reproduce import (
@@ -55,7 +55,8 @@ def reproduce(target: str, overrides: list[str], workers: int | None) -> list[Pa
     else:
         n_workers = workers or default_workers(sum(len(j.seeds) for _, _, j in jobs))
         with parallel_progress([j.label for _, _, j in jobs],
-                               [len(j.seeds) * j.episodes for _, _, j in jobs]) as progress:
+                               [len(j.seeds) * j.episodes for _, _, j in jobs],
+                               interval_s=progress_interval(top)) as progress:
             run_arms([j for _, _, j in jobs], n_workers, progress)
     layout: dict[str, dict[str, dict]] = {}
     for panel, arm, job in jobs:  # the store path follows from the config alone

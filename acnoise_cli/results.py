@@ -12,6 +12,7 @@ the same command finds the same directory again.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import fcntl
 import hashlib
@@ -39,7 +40,7 @@ EPISODE_COLUMNS = ("episode", "env_steps", "sim_time_s", "return", "length", "te
 # Keys that don't change a run's numbers, so they stay out of its identity hash.
 _NOT_IDENTITY = ("seed", "seeds", "results_dir", "device", "experiment", "profile", "arm",
                  "batch_size", "checkpoint_every", "checkpoint_seconds", "curve_statistic",
-                 "curve_x", "eval_episodes")
+                 "curve_x", "eval_episodes", "progress_every_s")
 _VERSIONED = ("acnoise", "numpy", "torch", "gymnasium", "mujoco", "hydra-core", "pandas")
 
 
@@ -79,14 +80,20 @@ def config_dir(root: Path, cfg: DictConfig, dt: float, episodes: int) -> Path:
 
 def check_writable(root: Path, name: str = "results_dir") -> None:
     """A clear error now, rather than a traceback mid-run, if the directory `root` (given
-    as `name`) cannot be made or written."""
+    as `name`) cannot be made or written. It leaves no trace: directories it had to make
+    for the test are removed again, so bad input found later still changes nothing."""
     root = Path(root)
+    missing = [p for p in (root, *root.parents) if not p.exists()]
     try:
         root.mkdir(parents=True, exist_ok=True)
         with tempfile.NamedTemporaryFile(dir=root, prefix=".write-test-"):
             pass
     except OSError as err:
         raise UserError(f"{name}={root} is not writable: {err.strerror}") from None
+    finally:
+        for made in missing:  # deepest first
+            with contextlib.suppress(OSError):
+                made.rmdir()
 
 
 def _git_state() -> dict[str, object]:

@@ -19,7 +19,15 @@ from omegaconf import DictConfig, OmegaConf
 from . import snapshot
 from .algos import make_agent
 from .conditioning import NoiseConditioning, Unconditioned
-from .config import Effective, budget_episodes, effective_setup, noise_spec, seed_list, whole
+from .config import (
+    Effective,
+    budget_episodes,
+    effective_setup,
+    noise_spec,
+    progress_interval,
+    seed_list,
+    whole,
+)
 from .envs import make_batch_env
 from .episode_stats import EpisodeStats
 from .errors import UserError
@@ -315,6 +323,7 @@ def plan(cfg: DictConfig) -> Plan:
     eff = effective_setup(cfg)
     seeds, episodes = seed_list(cfg), budget_episodes(cfg)
     whole("eval_episodes", cfg.get("eval_episodes", 0), minimum=0)
+    progress_interval(cfg)
     # Build one env and agent: bad dt or algorithm options fail here, before any writing.
     rngs = [np.random.default_rng(0)]
     env = make_batch_env(cfg.task, eff.setup, rngs)

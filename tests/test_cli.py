@@ -59,6 +59,7 @@ def test_plot_noise_out_option_and_power_override(cli, tmp_path):
     ["train", "algo=acer", "device=tpu"], ["train", "algo=acer", "device=cuda:x"],
     ["train", "algo=acer", "algo.truncation_kind=cut"],
     ["train", "algo=acer", "algo.updates_per_step=-0.5"],
+    ["train", "progress_every_s=0"], ["reproduce", "fig3b", "progress_every_s=x"],
 ])
 def test_bad_input_exits_2_with_one_line(cli, args, tmp_path):
     code, out, err = cli(*args, f"results_dir={tmp_path / 'r'}")
@@ -118,3 +119,16 @@ def test_config_of_one_arm_prints_that_arms_values(cli, arm, sigma, M):
 def test_config_of_an_unknown_arm_is_one_line(cli):
     code, _, err = cli("config", "experiment=fig3a", "arm=pink")
     assert code == 2 and "arm=pink is not an arm of experiment=fig3a" in err
+
+
+def test_off_a_terminal_progress_is_a_plain_line_per_arm(capsys):
+    from acnoise_cli.console import console, parallel_progress
+
+    assert not console.is_terminal  # pytest captures stderr
+    with parallel_progress(["a", "b"], [4, 2], interval_s=0.0) as on_episodes:
+        on_episodes("a", 2, 10.0)
+        on_episodes("b", 2, -1.0)
+    lines = capsys.readouterr().err.splitlines()
+    assert lines[0].startswith("a: 2/4 episodes, ETA ") and lines[0].endswith("recent return 10.0")
+    assert lines[-1] == "b: 2/2 episodes, ETA done, recent return -1.0"
+    assert not any("\x1b" in line or "━" in line for line in lines)  # no rich redraws
