@@ -40,7 +40,7 @@ EPISODE_COLUMNS = ("episode", "env_steps", "sim_time_s", "return", "length", "te
 # Keys that don't change a run's numbers, so they stay out of its identity hash.
 _NOT_IDENTITY = ("seed", "seeds", "results_dir", "device", "experiment", "profile", "arm",
                  "batch_size", "checkpoint_every", "checkpoint_seconds", "curve_statistic",
-                 "curve_x", "eval_episodes", "progress_every_s")
+                 "curve_x", "eval_episodes", "progress_every_s", "logger")
 _VERSIONED = ("acnoise", "numpy", "torch", "gymnasium", "mujoco", "hydra-core", "pandas")
 
 
@@ -130,12 +130,17 @@ def new_meta(seed: int) -> dict[str, object]:
 
 
 class SeedRun:
-    """One seed's directory: its config, meta and episode log."""
+    """One seed's directory: its config, meta and episode log.
 
-    def __init__(self, path: Path):
+    tracker: optionally, a factory (seed_dir, first_episode) -> object with log(row) and
+    close(), which also gets every episode row appended (tracking.py).
+    """
+
+    def __init__(self, path: Path, tracker=None):
         self.path = Path(path)
         self._episodes = None
         self._writer = None
+        self._tracker_factory, self._tracker = tracker, None
 
     @property
     def meta_path(self) -> Path:
@@ -200,11 +205,18 @@ class SeedRun:
             self._writer = csv.writer(self._episodes)
         self._writer.writerow([row[c] for c in EPISODE_COLUMNS])
         self._episodes.flush()
+        if self._tracker_factory is not None:
+            if self._tracker is None:
+                self._tracker = self._tracker_factory(self.path, row["episode"])
+            self._tracker.log({c: row[c] for c in EPISODE_COLUMNS})
 
     def close(self) -> None:
         if self._episodes is not None:
             self._episodes.close()
             self._episodes = self._writer = None
+        if self._tracker is not None:
+            self._tracker.close()
+            self._tracker = None
 
 
 @contextmanager

@@ -35,6 +35,7 @@ from .evaluation import evaluate
 from .fused_loop import FusedCartPoleLoop
 from .noise import make_noise
 from .results import SeedRun, check_writable, config_dir, new_meta, seed_locks
+from .tracking import check_logger, episode_tracker
 
 ProgressFn = Callable[[int, float], None]  # (episodes just finished, their mean return)
 LogFn = Callable[[int, dict], None]  # (agent, its finished episode's log row)
@@ -324,6 +325,7 @@ def plan(cfg: DictConfig) -> Plan:
     seeds, episodes = seed_list(cfg), budget_episodes(cfg)
     whole("eval_episodes", cfg.get("eval_episodes", 0), minimum=0)
     progress_interval(cfg)
+    check_logger(cfg.get("logger", "none"))
     # Build one env and agent: bad dt or algorithm options fail here, before any writing.
     rngs = [np.random.default_rng(0)]
     env = make_batch_env(cfg.task, eff.setup, rngs)
@@ -354,7 +356,8 @@ def _checkpoint_path(base: Path, seeds: list[int]) -> Path:
 def _train_chunk(job: Plan, base: Path, seeds: list[int], progress: ProgressFn | None
                  ) -> BatchOutcome:
     """One batch of seeds: skipped when finished, resumed when interrupted, else started."""
-    runs = [SeedRun(base / f"seed{s}") for s in seeds]
+    tracker = episode_tracker(job.cfg.get("logger", "none"))
+    runs = [SeedRun(base / f"seed{s}", tracker) for s in seeds]
     if all(run.is_complete() for run in runs):
         outcome = BatchOutcome(seeds, [run.returns() for run in runs],
                                [run.read_meta()["status"] for run in runs], 0, 0.0,

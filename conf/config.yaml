@@ -19,6 +19,7 @@ curve_statistic: mean  # Fig. 3 curves across seeds: mean or iqm (interquartile 
 curve_x: episode       # Fig. 3 x-axis: episode (as the paper) or sim_time_s
 batch_size: null    # seeds stepped together in one process; null = all of them
 eval_episodes: 10   # after training, episodes per seed of the policy mean without noise (eval.csv)
+logger: none        # also log each episode elsewhere: none or tensorboard (<seed dir>/tensorboard)
 progress_every_s: 60  # off a terminal (CI, SLURM .out): a progress line per arm this often
 
 # Hydra itself writes nothing of its own beside the results (no outputs/ folders).

@@ -300,3 +300,27 @@ def test_a_partial_last_episode_row_is_skipped_and_reported(cli, tmp_path, capsy
     frame = load(tmp_path)
     assert frame["episode"].tolist() == [1, 2, 3]
     assert "ignoring 1 partial episode rows" in capsys.readouterr().err
+
+
+def test_tensorboard_events_hold_the_numbers_of_episodes_csv(cli, tmp_path):
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    code, _, err = cli("train", "dt=0.1", "seeds=2", "episodes=4", "logger=tensorboard",
+                       f"results_dir={tmp_path}")
+    assert code == 0, err
+    for seed_dir in seed_dirs(tmp_path):
+        events = EventAccumulator(str(seed_dir / "tensorboard"))
+        events.Reload()
+        episodes = pd.read_csv(seed_dir / "episodes.csv")
+        for column in ("return", "length", "mean_sq_action_increment", "mean_sq_jerk"):
+            logged = events.Scalars(f"episode/{column}")
+            assert [e.step for e in logged] == episodes["episode"].tolist()
+            # TensorBoard stores float32.
+            np.testing.assert_array_equal([e.value for e in logged],
+                                          episodes[column].to_numpy(np.float32))
+
+
+def test_an_unknown_logger_is_one_line_and_writes_nothing(cli, tmp_path):
+    code, _, err = cli("train", "logger=wandb", f"results_dir={tmp_path / 'r'}")
+    assert code == 2 and "logger=wandb is unknown; valid: none, tensorboard" in err
+    assert not (tmp_path / "r").exists()
