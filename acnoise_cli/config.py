@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -112,6 +112,8 @@ class Effective:
     setup: Setup
     power: float
     sources: dict[str, str]
+    correlation_time_s: float = float("nan")  # τ = δ Σ_k ρ_k, so power = σ²τ
+    noise_params: dict = field(default_factory=dict)  # kind-specific: alpha, theta, beta, ...
 
 
 _EQUATION = {"gamma": "eq. 28", "lam": "eq. 29", "reward_factor": "eq. 30",
@@ -161,9 +163,47 @@ def _explicit_values(cfg: DictConfig) -> dict[str, float | int]:
     return out
 
 
+def _physical_noise(cfg: DictConfig, dt: float) -> tuple[float | None, float | None]:
+    """(policy.correlation_time_s, policy.power), validated; None where not set."""
+    p, kind = cfg.policy, cfg.policy.kind
+    tau = number("policy.correlation_time_s", p.get("correlation_time_s"), minimum=0,
+                  allow_none=True)
+    power = number("policy.power", p.get("power"), minimum=0, allow_none=True)
+    if tau is not None:
+        if kind not in noise_mod.CORRELATED_KINDS:
+            raise UserError(f"policy.correlation_time_s is for "
+                            f"{', '.join(noise_mod.CORRELATED_KINDS)} noise, not {kind}")
+        if p.get("M") is not None:
+            raise UserError("policy.M and policy.correlation_time_s both set; set one")
+        if tau < dt:
+            raise UserError(f"policy.correlation_time_s={tau:g} is below dt={dt:g}; "
+                            "expected a correlation time ≥ one step")
+    if power is not None and p.get("sigma") is not None:
+        raise UserError("policy.sigma and policy.power both set; set one")
+    return tau, power
+
+
+def _whole_M(tau: float, dt: float, round_M: bool) -> int:
+    """M = τ/δ, by the whole-number rule of eq. 32: exact, or rounded if round_M."""
+    m = tau / dt
+    nearest = max(1, round(m))
+    if abs(m - nearest) > 1e-9 * m and not round_M:
+        raise UserError(f"policy.correlation_time_s={tau:g} at dt={dt:g} gives M={m:g}, not a "
+                        f"whole number; nearest valid: correlation_time_s={nearest * dt:g}, "
+                        "or policy.round_M=true")
+    return nearest
+
+
 def _noise_params(cfg: DictConfig, dt: float) -> dict[str, float]:
     """Kind-specific constructor parameters of the policy's noise (beyond σ and shape)."""
     p, kind = cfg.policy, cfg.policy.kind
+    tau = p.get("correlation_time_s")
+    if tau is not None and kind in ("ou", "ar1"):
+        try:
+            params = noise_mod.params_for_correlation_time(kind, float(tau), dt)
+        except ValueError as err:
+            raise UserError(f"policy.correlation_time_s={tau:g}: {err}") from None
+        return {**params, "dt": dt} if kind == "ou" else params
     if kind == "ou":
         return {"theta": number("policy.theta", p.theta, minimum=0), "dt": dt}
     if kind == "ar1":
@@ -203,6 +243,9 @@ def effective_setup(cfg: DictConfig) -> Effective:
     if rule not in NOISE_RULES:
         raise UserError(f"policy.noise_rule={rule!r} is unknown; valid: {', '.join(NOISE_RULES)}")
     explicit = _explicit_values(cfg)
+    tau, power = _physical_noise(cfg, dt)
+    if tau is not None and cfg.policy.kind == "moving_average":
+        explicit["M"] = _whole_M(tau, dt, bool(cfg.policy.round_M))
     if "M" in explicit and cfg.policy.kind == "white" and explicit["M"] != 1:
         raise UserError(f"policy.M={explicit['M']} is invalid for white noise; expected M=1")
     # An explicit M replaces eq. 32, so a non-integer M' must not reject the dt.
@@ -215,16 +258,27 @@ def effective_setup(cfg: DictConfig) -> Effective:
     setup = replace(derived, **explicit)
     for key in explicit:
         sources[key] = f"set in config ({_EXPLICIT_KEYS[key]}.{key})"
+    if tau is not None and cfg.policy.kind == "moving_average":
+        sources["M"] = f"policy.correlation_time_s={tau:g} / dt={dt:g}"
     kind, params = noise_spec(cfg, setup)
-    if cfg.policy.match_power and "sigma" not in explicit:
-        unit = _noise_power(kind, params, 1.0, dt)
+    unit = _noise_power(kind, params, 1.0, dt)
+    if power is not None:
+        setup = replace(setup, sigma=math.sqrt(power / unit))
+        sources["sigma"] = f"from policy.power={power:g}: σ = √(power / τ)"
+    elif cfg.policy.match_power and "sigma" not in explicit:
         setup = replace(setup, sigma=math.sqrt(ref.power / unit))
         sources["sigma"] = f"matches the reference power σ²δM = {ref.power:g}"
     if kind != "moving_average":
         sources["M"] = f"not used by {kind} noise"
-    power = _noise_power(kind, params, setup.sigma, dt)
+    sources["correlation_time_s"] = ("τ = δ Σ_k ρ_k" if tau is None else
+                                     "policy.correlation_time_s (τ = δ Σ_k ρ_k)")
+    for name in set(params) - {"M", "dt"}:
+        sources[name] = (f"from policy.correlation_time_s={tau:g} at dt={dt:g}"
+                         if tau is not None and name in ("alpha", "theta") else f"policy.{name}")
     sources["power"] = f"of {kind} noise with σ={setup.sigma:g} at dt={dt:g}"
-    return Effective(setup=setup, power=power, sources=sources)
+    return Effective(setup=setup, power=setup.sigma**2 * unit, sources=sources,
+                     correlation_time_s=unit, noise_params={k: v for k, v in params.items()
+                                                            if k not in ("M", "dt")})
 
 
 def _derived_sources(ref: Setup, dt: float, rule: str, derived: Setup) -> dict[str, str]:

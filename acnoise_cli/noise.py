@@ -35,6 +35,7 @@ __all__ = [
     "WhiteNoise",
     "make_noise",
     "noise_at_power",
+    "params_for_correlation_time",
 ]
 
 
@@ -123,6 +124,11 @@ class NoiseProcess(ABC):
     @abstractmethod
     def correlation_sum(self) -> float:
         """Σ_k ρ_k over all lags k ∈ ℤ of the per-step autocorrelation."""
+
+    def correlation_time(self, dt: float) -> float:
+        """τ = δ Σ_k ρ_k in seconds, the integrated autocorrelation time: P_ξ = σ²τ."""
+        _check_positive("dt", float(dt))
+        return dt * self.correlation_sum()
 
     def power(self, dt: float) -> float:
         """P_ξ per dimension when each ξ_t is held for dt seconds (eq. 11)."""
@@ -400,3 +406,31 @@ def noise_at_power(
     # Power is linear in σ², so one unit-σ probe gives the σ that meets the target.
     unit = make_noise(kind, 1.0, (1, 1), np.random.default_rng(0), **params).power(dt)
     return make_noise(kind, math.sqrt(power / unit), shape, rng, **params)
+
+
+CORRELATED_KINDS = ("moving_average", "ar1", "ou")
+
+
+def params_for_correlation_time(kind: str, tau: float, dt: float) -> dict[str, float]:
+    """The parameter that gives noise of `kind` the correlation time τ = δ Σ_k ρ_k seconds
+    at step dt (so that its power is σ²τ at every dt):
+
+    - moving_average: M = τ/δ (ρ_k = (M − |k|)/M sums to M); a float, whole-number rule
+      left to the caller;
+    - ar1: α = (τ − δ)/(τ + δ), from Σ_k α^|k| = (1 + α)/(1 − α);
+    - ou: θ = −ln α / δ with that α, since OU sampled every δ is AR(1) with α = e^(−θδ).
+    """
+    if kind not in CORRELATED_KINDS:
+        raise ValueError(f"kind={kind!r} has no correlation-time parameter; valid: "
+                         f"{', '.join(CORRELATED_KINDS)}")
+    if not tau >= dt:
+        raise ValueError(f"correlation time {tau:g} s is below one step dt={dt:g} s; "
+                         f"expected τ ≥ dt")
+    if kind == "moving_average":
+        return {"M": tau / dt}
+    alpha = (tau - dt) / (tau + dt)
+    if kind == "ar1":
+        return {"alpha": alpha}
+    if alpha == 0.0:
+        raise ValueError(f"correlation time {tau:g} s equals dt for OU noise; expected τ > dt")
+    return {"theta": -math.log(alpha) / dt}

@@ -18,6 +18,9 @@ def effective_values(cfg: DictConfig) -> dict[str, tuple[object, str]]:
     eff = effective_setup(cfg)
     values = {key: (getattr(eff.setup, key, None), eff.sources.get(key, "")) for key in _ORDER}
     values["power"] = (eff.power, eff.sources["power"])
+    values["correlation_time_s"] = (eff.correlation_time_s, eff.sources["correlation_time_s"])
+    for name, value in eff.noise_params.items():
+        values[name] = (value, eff.sources[name])
     episodes_from = "episodes" if cfg.episodes is not None else f"profile={cfg.profile.name}"
     values["episodes"] = (budget_episodes(cfg), f"per seed, from {episodes_from}")
     values["seeds"] = (seed_list(cfg), "seed, seeds")
@@ -29,5 +32,5 @@ def effective_yaml(cfg: DictConfig) -> str:
     lines = ["effective:  # what a run uses at this dt; comments say where each value comes from"]
     for key, (value, source) in effective_values(cfg).items():
         text = f"[{', '.join(map(str, value))}]" if isinstance(value, list) else _fmt(value)
-        lines.append(f"  {key + ':':<15}{text:<12} # {source}")
+        lines.append(f"  {key + ':':<20}{text:<12} # {source}")
     return "\n".join(lines) + "\n"

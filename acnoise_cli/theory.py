@@ -6,7 +6,9 @@
    mean ± 1.96·sd/√n (what is shown). A check fails when the formula lies more than z
    standard errors away, z set for the whole family of checks (Bonferroni): with every
    formula right, all of them pass together with probability ≥ 1 − FAMILY_ALPHA.
-2. Cart-Pole under the fixed policy g ≡ 0: the conditional variance V[s(τ+Δ) | s(τ)] at
+2. Noise set in seconds: moving average, AR(1) and OU at one correlation time τ measure
+   that τ (= P_ξ/σ²) at every δ.
+3. Cart-Pole under the fixed policy g ≡ 0: the conditional variance V[s(τ+Δ) | s(τ)] at
    several δ, with noise of equal power (M scaled by eq. 32) and with white noise of
    unchanged σ. Eq. 27 says the first stays constant and the second shrinks ∝ δ.
 """
@@ -21,7 +23,7 @@ import pandas as pd
 from scipy import stats
 
 from .envs.cartpole import CartPoleSwingUpBatch
-from .noise import make_noise
+from .noise import CORRELATED_KINDS, make_noise, params_for_correlation_time
 
 Z_CI = 1.96
 FAMILY_ALPHA = 0.01  # chance that some right formula fails, over all checks of a run
@@ -110,18 +112,45 @@ def noise_checks(n_envs: int = 20_000, dt: float = 0.05, seed: int = 0) -> list[
     return checks
 
 
+def _power_samples(proc, dt: float, steps: int) -> np.ndarray:
+    """Per env row, (1/(tδ)) (δ Σ ξ)² over t = steps·δ: its mean estimates P_ξ (eq. 12)."""
+    total = np.zeros(proc.shape[0])
+    for _ in range(steps):
+        total += proc.sample()[:, 0]
+    return (dt * total) ** 2 / (steps * dt)
+
+
 def _power_check(kind: str, params: dict, label: str, dt: float, seed: int,
                  n_envs: int = 4000, steps: int = 1024) -> Check:
     """P_ξ = (1/(tδ)) E(δ Σ ξ)² (eq. 12) against power(dt) (eq. 15 for the moving average)."""
     proc = make_noise(kind, 1.5, (n_envs, 1), np.random.default_rng([seed, 99]), **params)
-    total = np.zeros(n_envs)
-    for _ in range(steps):
-        total += proc.sample()[:, 0]
-    per_env = (dt * total) ** 2 / (steps * dt)
     formula = "σ²δM (eq. 15)" if kind in ("white", "moving_average") else "δσ²Σρ_k"
     # Finite t biases the estimate low by O(correlation time / t): allowed as model error.
-    return Check(label, f"power P_ξ at δ={dt:g}", formula, proc.power(dt), *_mean_se(per_env),
-                 model_tol=0.02)
+    return Check(label, f"power P_ξ at δ={dt:g}", formula, proc.power(dt),
+                 *_mean_se(_power_samples(proc, dt, steps)), model_tol=0.02)
+
+
+def correlation_time_checks(tau_s: float = 0.2, dts=(0.1, 0.05, 0.02, 0.01),
+                            n_envs: int = 4000, horizon_s: float = 10.0, seed: int = 0
+                            ) -> list[Check]:
+    """Noise set in seconds (policy.correlation_time_s): at every δ, the measured
+    correlation time P_ξ/σ² of moving-average, AR(1) and OU noise is the same τ seconds."""
+    checks = []
+    for i, kind in enumerate(CORRELATED_KINDS):
+        for j, dt in enumerate(dts):
+            params = params_for_correlation_time(kind, tau_s, dt)
+            if kind == "moving_average":
+                params["M"] = round(params["M"])
+            if kind == "ou":
+                params["dt"] = dt
+            proc = make_noise(kind, 1.0, (n_envs, 1), np.random.default_rng([seed, 7, i, j]),
+                              **params)
+            steps = int(round(horizon_s / dt))
+            # Over a finite t the estimate is low by O(τ/t) (2 % at τ/t = 0.02).
+            checks.append(Check(f"{kind} at τ={tau_s:g} s", f"correlation time at δ={dt:g}",
+                                "τ = δ Σ_k ρ_k = P_ξ/σ²", tau_s,
+                                *_mean_se(_power_samples(proc, dt, steps)), model_tol=0.02))
+    return checks
 
 
 def conditional_variance(dt: float, kind: str, sigma: float, M: int, horizon_s: float,

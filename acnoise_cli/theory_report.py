@@ -13,7 +13,7 @@ from .config import number, whole
 from .console import console
 from .errors import UserError
 from .results import atomic_write_text, check_writable
-from .theory import cartpole_checks, family_judged, noise_checks
+from .theory import cartpole_checks, correlation_time_checks, family_judged, noise_checks
 
 
 def _settings(cfg: DictConfig) -> dict:
@@ -25,7 +25,12 @@ def _settings(cfg: DictConfig) -> dict:
         if abs(ref / dt - round(ref / dt)) > 1e-9:
             raise UserError(f"dts: {dt:g} does not divide reference_dt={ref:g}, so M' = δ/δ' "
                             "is not whole (eq. 32)")
-    return {"dts": dts, "ref_dt": ref, "sigma": number("sigma", cfg.sigma, minimum=0),
+    tau = number("correlation_time_s", cfg.correlation_time_s, minimum=0)
+    for dt in dts:
+        if tau < dt or abs(tau / dt - round(tau / dt)) > 1e-9:
+            raise UserError(f"correlation_time_s={tau:g} must be a whole multiple of every dt "
+                            f"(dt={dt:g}), for a whole moving-average M")
+    return {"dts": dts, "ref_dt": ref, "tau_s": tau, "sigma": number("sigma", cfg.sigma, minimum=0),
             "horizon_s": number("horizon_s", cfg.horizon_s, minimum=0),
             "n_envs": whole("cartpole_envs", cfg.cartpole_envs, minimum=2),
             "seed": whole("seed", cfg.seed, minimum=0)}
@@ -52,6 +57,7 @@ def run_check_theory(cfg: DictConfig) -> bool:
     check_writable(out_dir)
     checks = noise_checks(whole("noise_envs", cfg.noise_envs, minimum=2),
                           number("noise_dt", cfg.noise_dt, minimum=0), settings["seed"])
+    checks += correlation_time_checks(settings["tau_s"], settings["dts"], seed=settings["seed"])
     cp_checks, variance = cartpole_checks(settings["dts"], settings["ref_dt"],
                                           settings["sigma"], settings["horizon_s"],
                                           settings["n_envs"], settings["seed"])

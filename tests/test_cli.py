@@ -59,7 +59,13 @@ def test_plot_noise_out_option_and_power_override(cli, tmp_path):
     ["train", "algo=acer", "device=tpu"], ["train", "algo=acer", "device=cuda:x"],
     ["train", "algo=acer", "algo.truncation_kind=cut"],
     ["train", "algo=acer", "algo.updates_per_step=-0.5"],
-    ["train", "progress_every_s=0"], ["reproduce", "fig3b", "progress_every_s=x"],
+    ["train", "progress_every_s=0"],
+    ["config", "dt=0.02", "policy.correlation_time_s=0.15"],
+    ["config", "policy=white", "policy.correlation_time_s=0.2"],
+    ["config", "policy.correlation_time_s=0.2", "policy.M=3"],
+    ["config", "policy.power=0.1", "policy.sigma=1"], ["config", "policy.power=-1"],
+    ["config", "policy=ou", "policy.correlation_time_s=0.1"],
+    ["check-theory", "correlation_time_s=0.15"], ["reproduce", "fig3b", "progress_every_s=x"],
 ])
 def test_bad_input_exits_2_with_one_line(cli, args, tmp_path):
     code, out, err = cli(*args, f"results_dir={tmp_path / 'r'}")

@@ -1,6 +1,9 @@
 """Composition of conf/ and the effective values derived for dt."""
 
+import math
+
 import pytest
+import yaml
 
 from acnoise_cli.config import (
     GROUPS,
@@ -101,3 +104,29 @@ def test_bad_input_is_one_clear_line(overrides, needle):
         effective_setup(cfg)
         seed_list(cfg)
     assert needle in str(err.value) and "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("policy", ["autocorrelated", "ar1", "ou"])
+def test_noise_in_seconds_keeps_its_correlation_time_and_power_at_every_dt(policy):
+    """policy.correlation_time_s and policy.power fix τ = δΣρ_k and P = σ²τ, whatever dt."""
+    for dt in (0.1, 0.05, 0.02, 0.01):
+        cfg = compose_config([f"policy={policy}", f"dt={dt}", "policy.correlation_time_s=0.2",
+                              "policy.power=0.05"])
+        eff = effective_setup(cfg)
+        assert eff.correlation_time_s == pytest.approx(0.2, rel=1e-12)
+        assert eff.power == pytest.approx(0.05, rel=1e-12)
+        assert eff.setup.sigma == pytest.approx(math.sqrt(0.05 / 0.2), rel=1e-12)
+        if policy == "autocorrelated":
+            assert round(0.2 / dt) == eff.setup.M
+        elif policy == "ar1":
+            assert eff.noise_params["alpha"] == pytest.approx((0.2 - dt) / (0.2 + dt))
+        else:
+            alpha = (0.2 - dt) / (0.2 + dt)
+            assert eff.noise_params["theta"] == pytest.approx(-math.log(alpha) / dt)
+
+
+def test_config_shows_what_the_seconds_became(cli):
+    code, out, _ = cli("config", "policy=ar1", "dt=0.01", "policy.correlation_time_s=0.2")
+    eff = yaml.safe_load(out)["effective"]
+    assert code == 0 and eff["correlation_time_s"] == 0.2
+    assert eff["alpha"] == pytest.approx(0.19 / 0.21)

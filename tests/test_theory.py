@@ -22,6 +22,9 @@ def test_check_theory_runs_and_every_formula_holds(cli, tmp_path):
     assert sorted(white["expected"].round(12).unique()) == [0.1, 0.2, 0.5]  # shrinks ∝ δ
     assert (eq27[eq27["group"].str.contains("equal")]["expected"].round(12) == 1.0).all()
     assert (tmp_path / "check-theory" / "cartpole_variance.png").is_file()
+    # Noise set in seconds: the same correlation time at every δ, for each correlated kind.
+    tau = checks[checks["group"].str.endswith("at τ=0.2 s")]
+    assert len(tau) == 3 * 4 and (tau["expected"] == 0.2).all()
 
 
 def test_a_formula_far_outside_its_ci_fails():

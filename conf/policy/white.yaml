@@ -6,3 +6,5 @@ round_M: false
 match_power: false
 sigma: null
 M: 1
+correlation_time_s: null  # τ = δ Σ_k ρ_k in seconds: sets M (moving average), alpha (ar1), theta (ou) at any dt
+power: null         # P_ξ per dimension = σ²τ: sets σ at any dt (instead of sigma)
