@@ -127,6 +127,9 @@ def reference_setup(cfg: DictConfig) -> Setup:
     """The task's reference setup (the paper's table row), validated."""
     ref = cfg.task.reference
     where = f"task.reference ({cfg.task.name})"
+    if ref.dt is None:
+        raise UserError(f"task={cfg.task.name} needs task.reference.dt: the control step (s) "
+                        "that its σ, γ, λ and step sizes are meant for, e.g. the env's own")
     return Setup(
         dt=number(f"{where}.dt", ref.dt, minimum=0),
         gamma=number(f"{where}.gamma", ref.gamma, minimum=0, strict=False),

@@ -105,3 +105,37 @@ def test_batch_size_changes_no_number_through_the_cli(cli, tmp_path):
                       .reset_index(drop=True))
     pd.testing.assert_frame_equal(*frames)
     assert frames[0]["return"].nunique() > 3  # the seeds differ
+
+
+@pytest.mark.parametrize("task, ref_dt, dt", [
+    (["task=gym", "task.env_id=Hopper-v5"], 0.016, 0.008),
+    (["task=gym", "task.env_id=Swimmer-v5"], 0.04, 0.04),
+    (["task=dmc", "task.domain=walker", "task.task=run"], 0.025, 0.0125),
+])
+def test_any_gymnasium_mujoco_or_dm_control_task_trains_at_the_smoke_profile(
+        cli, tmp_path, task, ref_dt, dt):
+    code, _, err = cli("train", *task, f"task.reference.dt={ref_dt}", f"dt={dt}",
+                       "profile=smoke", "seeds=2", "eval_episodes=1", f"results_dir={tmp_path}")
+    assert code == 0, err
+    frame = load(tmp_path)
+    assert sorted(frame.groupby("seed")["episode"].max()) == [2, 2]
+    eff = yaml.safe_load(next(tmp_path.glob("runs/*/seed0/config.yaml")).read_text())["effective"]
+    assert eff["reward_factor"] == pytest.approx(dt / ref_dt)  # eq. 30 from the user's δ
+    assert eff["M"] == round(ref_dt / dt)  # eq. 32
+
+
+@pytest.mark.parametrize("task, says", [
+    (["task=gym", "task.env_id=CartPole-v1", "task.reference.dt=0.02"], "Discrete actions"),
+    (["task=gym", "task.env_id=Pendulum-v1", "task.reference.dt=0.05"],
+     "not a gymnasium MuJoCo env"),
+    (["task=gym", "task.env_id=Hopper-v5"], "needs task.reference.dt"),
+    (["task=gym", "task.reference.dt=0.008"], "needs task.env_id"),
+    (["task=gym", "task.env_id=Hopper-v5", "task.reference.dt=0.008", "dt=0.009",
+      "policy=white"], "not a whole multiple of the physics timestep"),
+    (["task=dmc", "task.domain=walker", "task.task=fly", "task.reference.dt=0.025"],
+     "not a dm_control suite task"),
+])
+def test_an_env_that_cannot_be_a_task_is_one_line(cli, tmp_path, task, says):
+    code, _, err = cli("train", *task, f"results_dir={tmp_path / 'r'}")
+    assert code == 2 and len(err.strip().splitlines()) == 1 and says in err, err
+    assert not (tmp_path / "r").exists()

@@ -35,6 +35,27 @@ def _half_cheetah(task: DictConfig, setup: Setup, rngs: list[np.random.Generator
                     reward_factor=setup.reward_factor)
 
 
+def _any_gym(task: DictConfig, setup: Setup, rngs: list[np.random.Generator]):
+    from .gym_batch import GymBatch
+
+    if not task.get("env_id"):
+        raise UserError("task=gym needs task.env_id, a gymnasium MuJoCo env such as Hopper-v5")
+    return GymBatch(str(task.env_id), setup.dt, rngs, duration=task.env.duration,
+                    reward_factor=setup.reward_factor)
+
+
+def _any_dm_control(task: DictConfig, setup: Setup, rngs: list[np.random.Generator]):
+    if not task.get("domain") or not task.get("task"):
+        raise UserError("task=dmc needs task.domain and task.task, e.g. task.domain=walker "
+                        "task.task=run")
+    from dm_control import suite
+
+    if (task.domain, task.task) not in suite.ALL_TASKS:
+        raise UserError(f"task.domain={task.domain} task.task={task.task} is not a dm_control "
+                        "suite task; e.g. walker run, cheetah run, hopper hop")
+    return _dm_control(str(task.domain), str(task.task))(task, setup, rngs)
+
+
 def _servo_walker(task: DictConfig, setup: Setup, rngs: list[np.random.Generator]):
     from .servo import ServoWalkerBatch
 
@@ -68,6 +89,8 @@ TASKS: dict[str, BatchFactory] = {
     "humanoid": _servo_walker,
     "dmc_cartpole_swingup": _dm_control("cartpole", "swingup"),
     "dmc_cheetah_run": _dm_control("cheetah", "run"),
+    "gym": _any_gym,
+    "dmc": _any_dm_control,
 }
 
 

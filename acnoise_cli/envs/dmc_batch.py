@@ -11,6 +11,22 @@ from __future__ import annotations
 import numpy as np
 
 
+def _load(suite, domain: str, task: str, seed: int, dt: float):
+    """One suite env with control timestep dt. Some tasks (walker's, ...) fix their own
+    control timestep in their loader, so it cannot be passed; for those the env's number
+    of physics steps per control step is set after loading, as its constructor would."""
+    from dm_control.rl import control
+
+    kwargs = {"random": seed, "time_limit": float("inf")}
+    try:
+        return suite.load(domain, task, task_kwargs=kwargs,
+                          environment_kwargs={"control_timestep": dt})
+    except TypeError:  # "got multiple values for keyword argument 'control_timestep'"
+        env = suite.load(domain, task, task_kwargs=kwargs)
+        env._n_sub_steps = control.compute_n_steps(dt, env.physics.timestep())
+        return env
+
+
 class DMCBatch:
     """n dm_control environments of one (domain, task), stepped in turn."""
 
@@ -22,9 +38,7 @@ class DMCBatch:
         # MuJoCo 4 warns on every model load about an attribute of DeepMind's XML files.
         absl_logging.set_verbosity(absl_logging.ERROR)
         self.dt, self.rngs, self.n_envs = float(dt), list(rngs), len(rngs)
-        self.envs = [suite.load(domain, task, task_kwargs={"random": int(g.integers(2**31)),
-                                                           "time_limit": float("inf")},
-                                environment_kwargs={"control_timestep": self.dt})
+        self.envs = [_load(suite, domain, task, int(g.integers(2**31)), self.dt)
                      for g in self.rngs]
         self.max_steps = int(round(duration / self.dt))
         if self.max_steps < 1 or abs(self.max_steps * self.dt - duration) > 1e-9:

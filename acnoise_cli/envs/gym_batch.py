@@ -1,10 +1,11 @@
 """B gymnasium MuJoCo environments behind the batched-env interface (one per agent).
 
-Used for Half-Cheetah: gymnasium's HalfCheetah-v5 (itself after Wawrzyński's cat-like
-robot, the paper's ref. [9]) with the control step δ set through frame_skip × the model's
-physics timestep (0.01 s), so δ = 0.02 is frame_skip 2. Episodes last a fixed simulated
-time (steps = duration/δ). Its reward is a velocity per step (minus a control cost), so the
-δ'/δ reward rule applies as to any other task: every reward is multiplied by reward_factor.
+Used for Half-Cheetah and task=gym (any gymnasium MuJoCo env): gymnasium's HalfCheetah-v5
+(itself after Wawrzyński's cat-like robot, the paper's ref. [9]) with the control step δ set
+through frame_skip × the model's physics timestep (0.01 s), so δ = 0.02 is frame_skip 2.
+Episodes last a fixed simulated time (steps = duration/δ). Its reward is a velocity per
+step (minus a control cost), so the δ'/δ reward rule applies as to any other task: every
+reward is multiplied by reward_factor.
 """
 
 from __future__ import annotations
@@ -88,28 +89,66 @@ class MujocoBatchState:
             getattr(self, name)[...] = arrays[key]
 
 
+def mujoco_env_spec(env_id: str) -> tuple[float, float | None]:
+    """(physics timestep, the env's own episode length in seconds: its step limit × its
+    own δ) of a gymnasium MuJoCo env with Box actions; ValueError for anything else."""
+    import gymnasium as gym
+
+    try:
+        env = gym.make(env_id)
+    except gym.error.Error as err:
+        raise ValueError(f"task.env_id={env_id} cannot be made by gymnasium: {err}") from None
+    try:
+        space, inner = env.action_space, env.unwrapped
+        if not isinstance(space, gym.spaces.Box):
+            raise ValueError(f"task.env_id={env_id} has {type(space).__name__} actions; acnoise "
+                             "needs continuous-control (Box) actions")
+        if not hasattr(inner, "model") or not hasattr(inner, "frame_skip"):
+            raise ValueError(f"task.env_id={env_id} is not a gymnasium MuJoCo env; task=gym "
+                             "sets δ by frame_skip, so it takes those (Hopper-v5, ...)")
+        if not (np.all(np.isfinite(space.low)) and np.all(np.isfinite(space.high))):
+            raise ValueError(f"task.env_id={env_id} has an unbounded action box")
+        limit = env.spec.max_episode_steps
+        return float(inner.model.opt.timestep), None if limit is None else limit * inner.dt
+    finally:
+        env.close()
+
+
 class GymBatch(MujocoBatchState):
-    """n gymnasium envs stepped in turn; arrays over envs in and out, no auto-reset."""
+    """n gymnasium MuJoCo envs stepped in turn; arrays over envs in and out, no auto-reset.
+
+    The policy acts in [−1, 1] per action dimension, mapped affinely onto the env's action
+    box (for a box of [−1, 1], as HalfCheetah's, the map is exactly the identity).
+    """
 
     def __init__(self, env_id: str, dt: float, rngs: list[np.random.Generator],
-                 duration: float, reward_factor: float, **env_kwargs):
+                 duration: float | None, reward_factor: float, **env_kwargs):
         import gymnasium as gym
 
         self.dt = float(dt)
-        skip = frame_skip_for(self.dt)
+        timestep, own_duration = mujoco_env_spec(env_id)
+        skip = frame_skip_for(self.dt, timestep)
         quiet_known_mujoco_warnings()
         self.envs = [gym.make(env_id, frame_skip=skip, **env_kwargs).unwrapped for _ in rngs]
         self.rngs = list(rngs)
         self.n_envs = len(rngs)
-        self.max_steps = int(round(duration / self.dt))
-        if self.max_steps < 1 or abs(self.max_steps * self.dt - duration) > 1e-9:
-            raise ValueError(f"duration={duration:g} is not a whole multiple of dt={dt:g}")
+        if duration is None:  # the env's own episode, in seconds, to the nearest step
+            if own_duration is None:
+                raise ValueError(f"{env_id} has no step limit; set task.env.duration (s)")
+            self.max_steps = max(1, int(round(own_duration / self.dt)))
+        else:
+            self.max_steps = int(round(duration / self.dt))
+            if self.max_steps < 1 or abs(self.max_steps * self.dt - duration) > 1e-9:
+                raise ValueError(f"duration={duration:g} is not a whole multiple of dt={dt:g}")
         space = self.envs[0].action_space
         self.obs_dim = self.envs[0].observation_space.shape[0]
         self.action_dim = space.shape[0]
-        self.action_limit = float(space.high[0])  # the ctrl range the policy mean must stay in
+        self._center = (space.high + space.low) / 2
+        self._half = (space.high - space.low) / 2
+        self.action_limit = 1.0  # the range the policy mean must stay in, before the map
         model = self.envs[0].model
-        self.force_limit = model.actuator_gear[:, 0].copy()  # torque at |ctrl| = 1 (N·m)
+        # Actuator maxima at the box's edge: gear × the largest |ctrl| (N·m).
+        self.force_limit = model.actuator_gear[:, 0] * np.maximum(-space.low, space.high)
         self.reward_factor = float(reward_factor)
         self.applied_force = np.zeros((self.n_envs, self.action_dim))
         self.steps = np.zeros(self.n_envs, int)
@@ -128,8 +167,9 @@ class GymBatch(MujocoBatchState):
         return self._obs.copy()
 
     def step(self, actions: np.ndarray):
-        """Actions (n, action_dim), clipped to the ctrl range; (obs, reward, term, trunc)."""
-        actions = np.clip(actions, -self.action_limit, self.action_limit)
+        """Actions (n, action_dim) in [−1, 1] (clipped), mapped onto the env's box;
+        (obs, reward, term, trunc)."""
+        actions = self._center + np.clip(actions, -1.0, 1.0) * self._half
         reward = np.zeros(self.n_envs)
         terminated = np.zeros(self.n_envs, bool)
         for k, env in enumerate(self.envs):

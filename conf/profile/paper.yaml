@@ -11,3 +11,5 @@ episodes:
   walker: 3000
   dmc_cartpole_swingup: 3000
   dmc_cheetah_run: 3000
+  gym: 3000
+  dmc: 3000

@@ -11,3 +11,5 @@ episodes:
   walker: 200
   dmc_cartpole_swingup: 100
   dmc_cheetah_run: 100
+  gym: 100
+  dmc: 100

@@ -7,3 +7,5 @@ episodes:
   walker: 2
   dmc_cartpole_swingup: 2
   dmc_cheetah_run: 2
+  gym: 2
+  dmc: 2
