@@ -41,6 +41,9 @@ EPISODE_COLUMNS = ("episode", "env_steps", "sim_time_s", "return", "length", "te
 _NOT_IDENTITY = ("seed", "seeds", "results_dir", "device", "experiment", "profile", "arm",
                  "batch_size", "checkpoint_every", "checkpoint_seconds", "curve_statistic",
                  "curve_x", "eval_episodes", "progress_every_s", "logger")
+# Keys added later that change nothing while null: out of the hash then, so that stores
+# written before they existed keep their run names (and resume, and are reused).
+_IDENTITY_IF_SET = (("policy", "correlation_time_s"), ("policy", "power"))
 _VERSIONED = ("acnoise", "numpy", "torch", "gymnasium", "mujoco", "hydra-core", "pandas")
 
 
@@ -68,6 +71,9 @@ def config_hash(cfg: DictConfig, episodes: int) -> str:
     data = OmegaConf.to_container(cfg, resolve=True)
     for key in _NOT_IDENTITY:
         data.pop(key, None)
+    for group, key in _IDENTITY_IF_SET:
+        if data.get(group, {}).get(key, "set") is None:
+            del data[group][key]
     data["episodes"] = episodes  # whether it came from the profile or was given directly
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:8]
 

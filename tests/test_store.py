@@ -324,3 +324,21 @@ def test_an_unknown_logger_is_one_line_and_writes_nothing(cli, tmp_path):
     code, _, err = cli("train", "logger=wandb", f"results_dir={tmp_path / 'r'}")
     assert code == 2 and "logger=wandb is unknown; valid: none, tensorboard" in err
     assert not (tmp_path / "r").exists()
+
+
+def test_settings_added_later_leave_existing_run_names_alone():
+    """policy.correlation_time_s and policy.power, while null, are out of the hash: a store
+    written before they existed keeps its names, so its runs are reused and resumed (the
+    names below are those of commit fb44f00)."""
+    from acnoise_cli.config import budget_episodes, compose_config, target_dt
+    from acnoise_cli.results import config_dir
+
+    names = []
+    for overrides in (["task=cartpole"], ["task=half_cheetah", "policy=white"],
+                      ["task=walker", "algo=acer", "policy=ou"]):
+        cfg = compose_config(overrides)
+        names.append(config_dir(Path("r"), cfg, target_dt(cfg), budget_episodes(cfg)).name)
+    assert names == ["cartpole-autocorrelated-dt0.1-1e2b0501", "half_cheetah-white-dt0.02-f2e8ab5f",
+                     "walker-ou-dt0.03-751594e3"]
+    cfg = compose_config(["task=cartpole", "policy.correlation_time_s=0.1"])  # set: identity
+    assert config_dir(Path("r"), cfg, 0.1, 4000).name != names[0]
