@@ -16,13 +16,21 @@ from acnoise_cli.config import (
 from acnoise_cli.errors import UserError
 from acnoise_cli.reproduce import arm_overrides
 
+# Presets that take the user's env: they resolve once it is named, and say so until then.
+USER_ENV = {"task=gym": ["task.env_id=Hopper-v5", "task.reference.dt=0.008"],
+            "task=dmc": ["task.domain=walker", "task.task=run", "task.reference.dt=0.025"]}
+
 
 @pytest.mark.parametrize("group", GROUPS)
 def test_every_preset_composes_and_resolves(group):
     options = group_options(group)
     assert options, f"conf/{group}/ has no presets"
     for option in options:
-        cfg = compose_config([f"{group}={option}"])
+        preset = f"{group}={option}"
+        if preset in USER_ENV:
+            with pytest.raises(UserError, match="needs task.reference.dt"):
+                effective_setup(compose_config([preset]))
+        cfg = compose_config([preset, *USER_ENV.get(preset, [])])
         eff = effective_setup(cfg)
         assert eff.power > 0 and eff.setup.dt > 0
         assert budget_episodes(cfg) >= 1
