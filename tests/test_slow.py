@@ -58,12 +58,15 @@ def test_coarse_white_noise_swings_up_and_balances_on_the_quick_profile(cli, tmp
     assert mean >= THRESHOLD and low > 0, (mean, low, high, finals)
 
 
+# Beyond pyproject's 600 s default: about twice each test's time on this 2-core machine, so
+# a slow run is not cut short into a failure (or, before raises=, into the xfail).
+@pytest.mark.timeout(3600)
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
     "measured gap from the paper (issue #3): at seeds 0-9 both arms swing up and balance, "
     "but the fine arm ends lower (seeds 130-176, white's 170-179): fine 165.2 [155.8, 171.7] "
     "vs white 177.3 [175.5, 178.4]; with 30 seeds per arm the CIs overlap (README)"))
 def test_fine_step_reaches_the_same_final_performance_on_the_paper_profile(cli, tmp_path):
-    """Paper's second row, derived (δ = 0.01, M = 10, ...), against the first: ~6 minutes.
+    """Paper's second row, derived (δ = 0.01, M = 10, ...), against the first: ~23 minutes.
 
     Strict xfail on an AssertionError only: it records the measured gap, and turns red once
     the claim holds (then drop the mark). The run and both arms' swing-up are preconditions
@@ -90,6 +93,7 @@ ACER_CARTPOLE = ["algo=acer", "policy=white", "dt=0.1", "episodes=500", "algo.ac
                  "algo.critic_lr=3e-3", "eval_episodes=0"]
 
 
+@pytest.mark.timeout(5400)
 def test_acer_learns_cart_pole_in_a_third_of_the_actor_critics_episodes(cli, tmp_path):
     """ACER (its authors' replay intensity; Adam, actor 3e-4, critic 3e-3) against the
     classic actor-critic, δ = 0.1, white, 10 seeds each: the median episode at which a
@@ -122,6 +126,7 @@ def _noise_only_returns(arm_overrides, episodes):
     return [float(np.mean(r)) for r in out.returns]
 
 
+@pytest.mark.timeout(3600)
 @pytest.mark.parametrize("arm", ["white", "autocorrelated"])
 def test_half_cheetah_both_arms_learn_to_run_in_50_episodes(cli, tmp_path, arm):
     """Fig. 3a's arms (ACER, δ = 0.02), 50 episodes × 10 seeds: ~25 minutes per arm here.
@@ -142,6 +147,7 @@ def test_half_cheetah_both_arms_learn_to_run_in_50_episodes(cli, tmp_path, arm):
     assert trained[1] > untrained[2] and trained[1] > 0, (trained, untrained)
 
 
+@pytest.mark.timeout(7200)
 def test_walker_learns_to_stay_up_longer_on_the_quick_profile(cli, tmp_path):
     """Fig. 3c's white arm on `task=walker` (servos, δ = 0.03), 200 episodes: ~30 min at
     ACER's replay intensity (estimated; not yet run with this ACER).
@@ -173,6 +179,7 @@ def test_walker_learns_to_stay_up_longer_on_the_quick_profile(cli, tmp_path):
     assert trained[1] > baseline[2], (trained, baseline)
 
 
+@pytest.mark.timeout(7200)
 @pytest.mark.parametrize("arm", ["white", "autocorrelated"])
 def test_gait_walker_still_walks_after_training_regression_guard(cli, tmp_path, arm):
     """A regression guard, not a learning test: `fig3c_gait`'s arms (walker + reference
