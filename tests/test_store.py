@@ -20,6 +20,8 @@ from acnoise_cli.results import load, seed_locks
 # Long enough (~1 s of training) that a kill 0.2 s after the first checkpoint finds it running.
 BASE = ["train", "dt=0.1", "seeds=2"]
 TRAIN = [*BASE, "episodes=500", "checkpoint_seconds=0", "checkpoint_every=300"]
+# No kill needed, so shorter: still 40 checkpoints, the last two 300 steps apart.
+SHORT_TRAIN = [*BASE, "episodes=60", "checkpoint_seconds=0", "checkpoint_every=300"]
 
 
 def seed_dirs(root):
@@ -243,13 +245,13 @@ def test_a_corrupt_checkpoint_is_recovered_and_the_numbers_equal_the_uninterrupt
         cli, tmp_path, damaged):
     whole, root = tmp_path / "whole", tmp_path / "damaged"
     for where in (whole, root):
-        assert cli(*TRAIN, f"results_dir={where}")[0] == 0
+        assert cli(*SHORT_TRAIN, f"results_dir={where}")[0] == 0
     (ckpt,) = root.glob("runs/*/checkpoint-*.npz")
     files = {"checkpoint": ckpt, "previous": snapshot.previous(ckpt)}
     _as_if_killed_after_its_last_checkpoint(root)
     for name in damaged:
         files[name].write_bytes(np.random.default_rng(0).bytes(100))
-    code, _, err = cli(*TRAIN, f"results_dir={root}")
+    code, _, err = cli(*SHORT_TRAIN, f"results_dir={root}")
     assert code == 0
     said = [line for line in err.splitlines() if line.startswith("acnoise: ")]
     assert len(said) == 1 and f"{ckpt.name} is unreadable" in said[0]
