@@ -64,7 +64,7 @@ def test_coarse_white_noise_swings_up_and_balances_on_the_quick_profile(cli, tmp
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
     "measured gap from the paper (issue #3): at seeds 0-9 both arms swing up and balance, "
     "but the fine arm ends lower (seeds 130-176, white's 170-179): fine 165.2 [155.8, 171.7] "
-    "vs white 177.3 [175.5, 178.4]; with 30 seeds per arm the CIs overlap (README)"))
+    "vs white 177.3 [175.5, 178.4]; with 30 seeds per arm the CIs overlap (docs/results.md)"))
 def test_fine_step_reaches_the_same_final_performance_on_the_paper_profile(cli, tmp_path):
     """Paper's second row, derived (δ = 0.01, M = 10, ...), against the first: ~23 minutes.
 
