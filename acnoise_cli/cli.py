@@ -101,12 +101,16 @@ def reproduce_cmd(
 
     * `acnoise reproduce fig3b profile=smoke results_dir=/tmp/r`
 
-    * `acnoise reproduce --list`
+    * `acnoise reproduce fig3a algo.density=conditional` — learning that knows its noise
+
+    * `acnoise reproduce --list` (with overrides: the algorithm and density they give)
     """
     from .reproduce_cmd import list_figures, reproduce
 
     if list_ or figure is None:
-        typer.echo(list_figures())
+        # `--list key=value`: the first override lands in the FIGURE argument's place.
+        given = [figure] if figure is not None and "=" in figure else []
+        typer.echo(list_figures(given + list(overrides or [])))
         return
     for path in reproduce(figure, list(overrides or []), workers):
         typer.echo(str(path))

@@ -1,4 +1,4 @@
-"""`algo.condition_on_noise`: the agent's view of a noise process that has a finite state.
+"""`algo.density=conditional`: the agent's view of a noise process that has a finite state.
 
 The paper's ACER takes the density of a_t to be N(g(s_t), σ²I) whatever the noise (Sec.
 III-B). For a moving average ξ_t = ζ_t + ζ_{t−1} + … + ζ_{t−M+1}, only ζ_t is drawn at
@@ -13,10 +13,10 @@ With this option the agent sees the process as part of the environment:
   N(g(s_t), σ²/M · I), is exact given the state, and the score (ζ_t ÷ its variance) is
   independent of s_t.
 
-What remains approximate: ζ_t also enters the next M − 1 actions, and the critic's next
-state credits that to a_t, so the actor's direction is that of moving g over M steps, not
-one; and a replayed step's ζ_t = a_t − g_old(s_t) − … is the old policy's, not the current
-one's. White noise has no state: the option then changes nothing, bit for bit.
+The learner gets the state's law of motion (`noise.StateFilter`): with it ACER takes the
+law of a window's actions given the state before it, and both learners add the pathwise
+term of the next state's dependence on g (docs/conditional.md). White noise has no state:
+the option then changes nothing, bit for bit.
 """
 
 from __future__ import annotations
@@ -34,12 +34,13 @@ class NoiseConditioning:
         try:
             self.extra_inputs = noise.state_size
         except ValueError as err:  # the message names the kinds that have a state
-            raise UserError(f"algo.condition_on_noise=true: {err}") from None
+            raise UserError(f"algo.density=conditional: {err}") from None
         self.noise = noise
 
     def agent_options(self) -> dict:
         """The agent's constructor options this view needs."""
-        return {"critic_only_inputs": self.extra_inputs, "density_sigma": self.noise.fresh_std()}
+        return {"critic_only_inputs": self.extra_inputs, "density_sigma": self.noise.fresh_std(),
+                "noise_filter": self.noise.state_filter()}
 
     def inputs(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(obs with the noise's state appended, E[next ξ | state]); before a sample these

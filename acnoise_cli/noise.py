@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -32,11 +33,33 @@ __all__ = [
     "NOISE_KINDS",
     "NoiseProcess",
     "OUNoise",
+    "StateFilter",
     "WhiteNoise",
     "make_noise",
     "noise_at_power",
     "params_for_correlation_time",
 ]
+
+
+@dataclass(frozen=True)
+class StateFilter:
+    """How a noise process with a finite state z (S components per action dimension, each
+    dimension alike and independent) moves: with ζ_t the fresh draw of step t,
+
+        ξ_t = C·z_t + ζ_t,    z_{t+1} = A z_t + B ζ_t,
+
+    and `state()`'s features are z ÷ `scale`. A (S, S), B (S,), C (S,): arrays here, tensors
+    of the same values in a torch learner."""
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    scale: float
+
+    @property
+    def size(self) -> int:
+        """S, the state components per action dimension."""
+        return self.C.shape[0]
 
 
 class _RowNormals:
@@ -137,7 +160,7 @@ class NoiseProcess(ABC):
 
     # A process with a finite state splits the next ξ_t into a part its state predicts and
     # a fresh draw independent of everything before; an agent may condition on the state
-    # (runner: algo.condition_on_noise). Processes without one keep these defaults.
+    # (runner: algo.density=conditional). Processes without one keep these defaults.
     has_state = False
 
     @property
@@ -152,6 +175,10 @@ class NoiseProcess(ABC):
 
     def fresh_std(self) -> float:
         """Std of the next ξ_t less its predicted part, per dimension."""
+        raise NotImplementedError
+
+    def state_filter(self) -> StateFilter:
+        """The state's linear law of motion, in the units of `state()`'s features."""
         raise NotImplementedError
 
     def _rows(self, mask: np.ndarray | None) -> np.ndarray:
@@ -221,6 +248,12 @@ class MovingAverageNoise(NoiseProcess):
 
     def fresh_std(self) -> float:
         return self._zeta_scale()
+
+    def state_filter(self) -> StateFilter:
+        # Oldest first: z = (ζ_{t−M+1}, …, ζ_{t−1}) shifts by one, and ζ_t enters last.
+        size = self.M - 1
+        return StateFilter(A=np.eye(size, k=1), B=np.eye(size)[-1] if size else np.zeros(0),
+                           C=np.ones(size), scale=self._zeta_scale())
 
     def stream(self) -> tuple[np.ndarray, int, np.ndarray, int, float]:
         """What a compiled loop needs to draw the next samples itself (`fused_loop`):
@@ -296,6 +329,11 @@ class AR1Noise(NoiseProcess):
 
     def fresh_std(self) -> float:
         return math.sqrt(1 - self.alpha**2) * self.sigma
+
+    def state_filter(self) -> StateFilter:
+        # z = ξ_{t−1}; ξ_t = α z + ε_t is the next state.
+        return StateFilter(A=np.array([[self.alpha]]), B=np.ones(1), C=np.array([self.alpha]),
+                           scale=self.sigma)
 
     def _params(self) -> str:
         return f", alpha={self.alpha:g}"

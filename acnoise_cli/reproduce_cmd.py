@@ -23,15 +23,17 @@ from .results import check_writable
 from .runner import store_path
 
 
-def list_figures() -> str:
+def list_figures(overrides: list[str] | None = None) -> str:
+    """The figures and panels, each with its algorithm and density under `overrides`."""
     lines = ["Figures and panels (acnoise reproduce NAME):"]
     for figure, panels in FIGURES.items():
         lines.append(f"  {figure}: {', '.join(panels)}")
     for panel in group_options("experiment"):
-        exp = compose_config([f"experiment={panel}"])
+        cfg = compose_config([f"experiment={panel}", *(overrides or [])])
         missing = missing_parts(panel)
         ready = "ready" if not missing else f"not yet: {'; '.join(missing)}"
-        lines.append(f"  {panel}: {exp.experiment.title} — {ready}")
+        learner = f"{cfg.algo.name}, density {cfg.algo.get('density', 'marginal')}"
+        lines.append(f"  {panel}: {cfg.experiment.title} ({learner}) — {ready}")
     return "\n".join(lines)
 
 

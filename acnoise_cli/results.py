@@ -44,6 +44,9 @@ _NOT_IDENTITY = ("seed", "seeds", "results_dir", "device", "experiment", "profil
 # Keys added later that change nothing while null: out of the hash then, so that stores
 # written before they existed keep their run names (and resume, and are reused).
 _IDENTITY_IF_SET = (("policy", "correlation_time_s"), ("policy", "power"))
+# algo.density replaced ACER's condition_on_noise (false in every earlier run): while it is
+# the paper's `marginal`, the hash sees what it saw before.
+_DEFAULT_DENSITY = "marginal"
 _VERSIONED = ("acnoise", "numpy", "torch", "gymnasium", "mujoco", "hydra-core", "pandas")
 
 
@@ -74,6 +77,11 @@ def config_hash(cfg: DictConfig, episodes: int) -> str:
     for group, key in _IDENTITY_IF_SET:
         if data.get(group, {}).get(key, "set") is None:
             del data[group][key]
+    algo = data.get("algo", {})
+    if algo.get("density", "unset") == _DEFAULT_DENSITY:
+        del algo["density"]
+        if algo.get("name") == "acer":
+            algo["condition_on_noise"] = False
     data["episodes"] = episodes  # whether it came from the profile or was given directly
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:8]
 

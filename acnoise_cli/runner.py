@@ -82,7 +82,8 @@ _NO_LIMIT = 1 << 62
 
 # Algo keys that are not the agent's own options: effective values (handled by
 # config.effective_setup), and the noise view the runner builds (conditioning.py).
-_NOT_OPTIONS = ("name", "gamma", "lam", "actor_lr", "critic_lr", "condition_on_noise")
+_NOT_OPTIONS = ("name", "gamma", "lam", "actor_lr", "critic_lr", "density")
+DENSITIES = ("marginal", "conditional")
 
 
 def _make_noise(cfg: DictConfig, eff: Effective, env, rngs: list[np.random.Generator]):
@@ -91,7 +92,10 @@ def _make_noise(cfg: DictConfig, eff: Effective, env, rngs: list[np.random.Gener
 
 
 def _noise_view(cfg: DictConfig, noise) -> NoiseConditioning | Unconditioned:
-    return NoiseConditioning(noise) if cfg.algo.get("condition_on_noise") else Unconditioned()
+    density = cfg.algo.get("density", "marginal")
+    if density not in DENSITIES:
+        raise UserError(f"algo.density={density!r} is invalid; valid: {', '.join(DENSITIES)}")
+    return NoiseConditioning(noise) if density == "conditional" else Unconditioned()
 
 
 def _make_agent(cfg: DictConfig, eff: Effective, env, rngs: list[np.random.Generator],
@@ -125,7 +129,8 @@ class BatchTrainer:
         # Not part of checkpointed(): it holds only references to the objects above.
         self._fused = (FusedCartPoleLoop(self.env, self.noise, self.agent, self.stats,
                                          self._scale)
-                       if fused and FusedCartPoleLoop.supports(self.env, self.noise, self.agent)
+                       if fused and isinstance(self._view, Unconditioned)
+                       and FusedCartPoleLoop.supports(self.env, self.noise, self.agent)
                        else None)
 
     def checkpointed(self) -> SimpleNamespace:

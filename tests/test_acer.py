@@ -262,14 +262,14 @@ def trained(overrides: list[str], steps: int):
 def test_conditioning_on_white_noise_changes_nothing():
     """White noise has no state: the option must leave every number as it was."""
     plain = trained(["policy=white"], 150)
-    conditioned = trained(["policy=white", "algo.condition_on_noise=true"], 150)
+    conditioned = trained(["policy=white", "algo.density=conditional"], 150)
     assert plain.loop.returns == conditioned.loop.returns
     np.testing.assert_array_equal(plain.agent.nets.flat(), conditioned.agent.nets.flat())
 
 
 def test_conditioning_on_a_moving_average_feeds_its_state_to_the_critic_only():
     trainer = trained(["policy=autocorrelated", "policy.M=3",
-                       "algo.condition_on_noise=true"], 150)
+                       "algo.density=conditional"], 150)
     agent, noise, mem = trainer.agent, trainer.noise, trainer.agent.mem
     env_dim, dim = trainer.env.obs_dim, trainer.env.action_dim
     layout = agent.nets.layout
@@ -289,7 +289,7 @@ def test_conditioning_on_a_moving_average_feeds_its_state_to_the_critic_only():
 
 def test_a_conditioning_agent_is_evaluated_on_its_observations_alone():
     cfg = compose_config(["algo=acer", "dt=0.1", "algo.memory=500", "policy=autocorrelated",
-                          "policy.M=3", "algo.condition_on_noise=true", "eval_episodes=2",
+                          "policy.M=3", "algo.density=conditional", "eval_episodes=2",
                           "algo.batch_windows=8"])
     out = run_batch(cfg, effective_setup(cfg), [0, 1], episodes=2)
     assert [len(rows) for rows in out.evaluation] == [2, 2]
@@ -298,7 +298,7 @@ def test_a_conditioning_agent_is_evaluated_on_its_observations_alone():
 def test_resume_with_noise_conditioning_is_bit_identical(assert_resume_is_bit_identical):
     assert_resume_is_bit_identical(["algo=acer", "dt=0.1", "algo.memory=500",
                                     "policy=autocorrelated", "policy.M=3",
-                                    "algo.condition_on_noise=true", "algo.learning_starts=50",
+                                    "algo.density=conditional", "algo.learning_starts=50",
                                     "algo.batch_windows=8"], steps=120)
 
 

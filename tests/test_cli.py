@@ -52,8 +52,8 @@ def test_plot_noise_out_option_and_power_override(cli, tmp_path):
     ["train", "device=cuda"], ["train", "task=walker", "dt=0.029"],
     ["train", "algo=acer", "algo.actor_out_init=-1"], ["train", "algo.hidden=x"],
     ["train", "algo=acer", "algo.optimizer=rmsprop"],
-    ["train", "algo=acer", "policy=pink", "algo.condition_on_noise=true"],
-    ["train", "algo.condition_on_noise=true"],  # the actor-critic has no such option
+    ["train", "algo=acer", "policy=pink", "algo.density=conditional"],
+    ["train", "algo.density=joint"], ["train", "algo.density=conditional", "policy=pink"],
     ["train", "algo=acer", "algo.truncation=0"], ["train", "algo=acer", "algo.truncation=-1"],
     ["train", "algo=acer", "algo.memory=100", "algo.window=200"],
     ["train", "algo=acer", "device=tpu"], ["train", "algo=acer", "device=cuda:x"],

@@ -5,12 +5,15 @@ The state is a leaky memory of past actions, s_{t+1} = 0.8 s_t + a_t, so s_t sho
 under white noise ξ_t is independent of s_t and the score ε (a_t − g(s_t))/σ² has mean 0;
 under MA(3) noise ξ_t shares two of its three terms with ξ_{t−1}, and the marginal density
 N(g(s), σ²) that ACER uses (the paper's) makes the policy mean drift with its own noise.
+The conditional density (`algo.density=conditional`) scores ζ_t, the part of ξ_t drawn at
+step t, which nothing before it shows: the drift must vanish.
 """
 
 import numpy as np
 import pytest
 
 from acnoise_cli.algos.acer import BatchedACER
+from acnoise_cli.conditioning import NoiseConditioning, Unconditioned
 from acnoise_cli.noise import make_noise
 from acnoise_cli.timescale import Setup
 
@@ -19,32 +22,38 @@ pytestmark = pytest.mark.slow  # ~10 s per case here
 PROBES = np.linspace(-1.0, 1.0, 9)[:, None]  # states at which the policy mean is read
 
 
-def level_and_slope(agent: BatchedACER) -> np.ndarray:
+def level_and_slope(agent: BatchedACER, extra: int) -> np.ndarray:
     """(2, B): each agent's policy mean over the probe states, as its level (mean) and its
     least-squares slope in s (how much g follows the state, and so the past noise)."""
     b = agent.n_agents
-    g = np.stack([agent.act(np.full((b, 1), s), np.zeros((b, 1)))[:, 0] for s in PROBES[:, 0]])
+    g = np.stack([agent.act(np.hstack([np.full((b, 1), s), np.zeros((b, extra))]),
+                            np.zeros((b, 1)))[:, 0] for s in PROBES[:, 0]])
     s = PROBES[:, 0] - PROBES[:, 0].mean()
     return np.stack([g.mean(axis=0), s @ g / (s @ s)])
 
 
-def drift(kind: str, steps: int, seeds: int = 10, epsilon: float = 0.1, **noise) -> np.ndarray:
+def drift(kind: str, steps: int, seeds: int = 10, epsilon: float = 0.1,
+          density: str = "marginal", memory: int = 5000, **noise) -> np.ndarray:
     """(2, seeds): change of each seed's policy mean (level, slope) over `steps` steps of
     the constant task."""
     setup = Setup(dt=0.1, gamma=0.9, lam=0.5, sigma=0.5, M=noise.get("M", 1),
                   actor_lr=1e-3, critic_lr=0.0)
-    rngs = [np.random.default_rng(1000 + k) for k in range(seeds)]
-    agent = BatchedACER(1, 1, setup, rngs, hidden=8, memory=5000, batch_windows=32,
-                        learning_starts=100, window=10)
-    agent.nets.named()["w2c"].zero_()  # V ≡ 0 and, at critic step 0, frozen: every d is ε
     process = make_noise(kind, 0.5, (seeds, 1), [np.random.default_rng(k) for k in range(seeds)],
                          **noise)
-    before, state = level_and_slope(agent), np.zeros((seeds, 1))
+    view = NoiseConditioning(process) if density == "conditional" else Unconditioned()
+    rngs = [np.random.default_rng(1000 + k) for k in range(seeds)]
+    agent = BatchedACER(1 + view.extra_inputs, 1, setup, rngs, hidden=8, memory=memory,
+                        batch_windows=32, learning_starts=100, window=10,
+                        **view.agent_options())
+    agent.nets.named()["w2c"].zero_()  # V ≡ 0 and, at critic step 0, frozen: every d is ε
+    before, state = level_and_slope(agent, view.extra_inputs), np.zeros((seeds, 1))
     for _ in range(steps):
-        action = agent.act(state, process.sample())
+        inputs, predicted = view.inputs(state)
+        action = agent.act(inputs, process.sample())
         state = 0.8 * state + action
-        agent.learn(action, np.full(seeds, epsilon), state, np.zeros(seeds, bool))
-    return level_and_slope(agent) - before
+        agent.learn(action - predicted, np.full(seeds, epsilon), view.inputs(state)[0],
+                    np.zeros(seeds, bool))
+    return level_and_slope(agent, view.extra_inputs) - before
 
 
 def t_interval(x: np.ndarray) -> tuple[float, float]:
@@ -67,4 +76,25 @@ def test_under_ma3_noise_the_marginal_density_makes_the_mean_follow_or_fight_its
     """The bias that a noise-aware density is to remove (the next issue): the slope of g
     in s, which carries the past noise, drifts, one way or the other with the sign of ε."""
     low, high = t_interval(drift("moving_average", 1500, M=3, epsilon=epsilon)[1])
+    assert low > 0 or high < 0
+
+
+NOISES = {"MA(3)": {"kind": "moving_average", "M": 3},
+          "MA(10)": {"kind": "moving_average", "M": 10},
+          "AR(1)": {"kind": "ar1", "alpha": 0.8}}
+
+
+@pytest.mark.parametrize("noise", list(NOISES))
+def test_under_the_conditional_density_the_policy_mean_does_not_drift(noise):
+    """At ε = +0.1, where white noise's drift is tight (±0.1). At ε = −0.1 every seed's
+    mean wanders by ~±2 under white noise too (docs/results.md), which no density removes,
+    so a CI there says little either way."""
+    for change in drift(steps=1500, epsilon=0.1, density="conditional", **NOISES[noise]):
+        low, high = t_interval(change)
+        assert low < 0 < high
+
+
+@pytest.mark.parametrize("noise", ["MA(10)", "AR(1)"])
+def test_under_the_marginal_density_the_slope_drifts_with_any_autocorrelated_noise(noise):
+    low, high = t_interval(drift(steps=1500, epsilon=0.1, **NOISES[noise])[1])
     assert low > 0 or high < 0

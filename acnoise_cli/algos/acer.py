@@ -23,17 +23,21 @@ spends no work on steps whose weight is small.
 
 The density is N(g(s), σ²I) whatever the noise process (paper Sec. III-B): the marginal law
 of each action. For autocorrelated noise it ignores that ξ_t shares terms with ξ_{t−1},
-whose effect s_t already shows (README: Algorithms). `critic_only_inputs` and
-`density_sigma` serve `algo.condition_on_noise` (`..conditioning`).
+whose effect s_t already shows (README: Algorithms). `critic_only_inputs`, `density_sigma`
+and `noise_filter` serve `algo.density=conditional` (`..conditioning`, docs/conditional.md):
+the law of a window's actions given the noise state before it, and the pathwise term.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
+from types import SimpleNamespace
 
 import numpy as np
 import torch
 
+from ..noise import StateFilter
 from ..timescale import Setup
 from .mlp import Layout, init_params
 from .replay import ReplayMemory, Windows
@@ -84,10 +88,12 @@ class BatchedACER:
                  bound_penalty: float = 1e-3, learning_starts: int = 1000,
                  actor_out_init: float = _OUT_SCALE, actor_warmup_steps: int = 0,
                  critic_only_inputs: int = 0, density_sigma: float | None = None,
-                 device: str = "cpu"):
+                 noise_filter: StateFilter | None = None, device: str = "cpu"):
         """critic_only_inputs: the last n of obs_dim inputs feed only the critic (the actor's
         weights from them stay 0); density_sigma: the std of N(g(s), ·) in the ratios and the
-        score, σ by default (both set by the runner for `condition_on_noise`)."""
+        score, σ by default; noise_filter: the law of motion of the noise state that those
+        inputs show, for the conditional density (all three set by the runner for
+        `algo.density=conditional`, `..conditioning`)."""
         if setup.actor_lr is None or setup.critic_lr is None:
             raise ValueError("acer needs actor_lr and critic_lr (the task gives none)")
         _validate(memory, window, batch_windows, updates_per_step, truncation, truncation_kind,
@@ -112,7 +118,10 @@ class BatchedACER:
         lr = lambda a: torch.tensor(np.where(blind, 0.0, np.where(actor, a, setup.critic_lr)),  # noqa: E731
                                     dtype=torch.float32, device=self.device)
         self._lr, self._critic_lr = lr(setup.actor_lr), lr(0.0)
-        self.mem = ReplayMemory(self.n_agents, memory, obs_dim, action_dim, self.device)
+        self._filter = self._conditional(noise_filter, critic_only_inputs, action_dim)
+        self._state_inputs = slice(obs_dim - critic_only_inputs, obs_dim)
+        self.mem = ReplayMemory(self.n_agents, memory, obs_dim, action_dim, self.device,
+                                keep_means=self._filter is not None)
         self._adam = Adam(self.nets.params.shape, self.device) if optimizer == "adam" else None
         sigma = setup.sigma if density_sigma is None else density_sigma
         self._inv_var = 1.0 / sigma**2 if sigma > 0 else 0.0
@@ -126,6 +135,19 @@ class BatchedACER:
         self._starts, self._warmup = int(learning_starts), int(actor_warmup_steps)
         self.updates = 0
         self._obs = self._mean = None
+
+    def _conditional(self, noise_filter: StateFilter | None, state_inputs: int,
+                     action_dim: int) -> StateFilter | None:
+        """The noise filter with tensors on the learner's device, or None where there is no
+        state to condition on."""
+        if noise_filter is None or noise_filter.size == 0:
+            return None
+        _check(noise_filter.size * action_dim == state_inputs,
+               f"noise_filter has {noise_filter.size} state components per action dimension; "
+               f"the critic's {state_inputs} extra inputs need {state_inputs / action_dim:g}")
+        tensor = lambda a: torch.as_tensor(a, dtype=torch.float32, device=self.device)  # noqa: E731
+        return replace(noise_filter, A=tensor(noise_filter.A), B=tensor(noise_filter.B),
+                       C=tensor(noise_filter.C))
 
     def _weights_from_last_inputs(self, count: int) -> np.ndarray:
         """(size,) True at the actor's W1 weights from the last `count` inputs."""
@@ -184,7 +206,8 @@ class BatchedACER:
 
     def _update(self) -> None:
         win = self.draw_windows()
-        direction = self.ascent(win, self.correction(win))
+        D, pathwise = self._correction_terms(win)
+        direction = self.ascent(win, D, pathwise)
         lr = self._critic_lr if self.mem.stored <= self._warmup else self._lr
         if self._adam is not None:
             self._adam.step(self.nets.params, direction, lr)
@@ -194,21 +217,91 @@ class BatchedACER:
 
     def correction(self, win: Windows) -> torch.Tensor:
         """D (B, n) of each window: Σ_k w_k c_k d_k, as in the module docstring."""
+        return self._correction_terms(win)[0]
+
+    def _correction_terms(self, win: Windows) -> tuple[torch.Tensor, torch.Tensor | None]:
+        """(D (B, n), and for the conditional density the pathwise part of each window
+        start's actor direction (B, n, out); None for the marginal one)."""
         mem, gamma = self.mem, self.setup.gamma
-        steps = mem.gather(win.pos)
-        mean, v, _ = self.nets.forward(mem.field(steps, "x").contiguous())
-        v_final = self.nets.forward(mem.gather(win.final, next_obs=True))[1]
+        seen = self.replayed(win)
+        v, v_final = seen.v, self.nets.forward(seen.x_final)[1]
         # The step after a slot is the next slot, except after a window's last step.
         v_next = torch.where(win.last, v_final.gather(1, win.window),
                              torch.cat([v[:, 1:], v[:, :1]], dim=1))
-        terminal = mem.field(steps, "terminal")
-        d = mem.field(steps, "reward") + gamma * torch.where(terminal, 0.0, v_next) - v
-        diff = mem.field(steps, "action") - mean
-        log_ratio = 0.5 * self._inv_var * (mem.field(steps, "old_sq") - (diff * diff).sum(-1))
-        c = self._truncated_products(log_ratio.double() * win.valid, win)
+        terminal = mem.field(seen.steps, "terminal")
+        d = mem.field(seen.steps, "reward") + gamma * torch.where(terminal, 0.0, v_next) - v
+        c = self._truncated_products(seen.log_ratio.double() * win.valid, win)
         terms = torch.where(win.valid, self._powers[win.offset] * c * d.double(), 0.0)
         D = torch.zeros(win.start.shape, dtype=torch.float64, device=self.device)
-        return D.scatter_add_(1, win.window, terms).float()
+        D = D.scatter_add_(1, win.window, terms).float()
+        if self._filter is None:
+            return D, None
+        return D, self._pathwise(win, seen.x, seen.x_final, c.float(), terminal)
+
+    def replayed(self, win: Windows) -> SimpleNamespace:
+        """The windows' steps as the current policy sees them: packed `steps` (B, N, ·),
+        inputs x (B, N, in + 1) and x_final (B, n, in + 1) after each window's last step,
+        V (B, N) at x, and log ρ (B, N) of each slot. Under the conditional density the
+        inputs' noise state is that which the current means would have left, from the
+        recorded one at the window's start, and ρ is the ratio of the laws given that
+        state."""
+        mem = self.mem
+        steps = mem.gather(win.pos)
+        x, x_final = mem.field(steps, "x").contiguous(), mem.gather(win.final, next_obs=True)
+        mean, v, _ = self.nets.forward(x)
+        diff = mem.field(steps, "action") - mean
+        if self._filter is not None:
+            err, err_final = self._state_errors(win, mem.field(steps, "mean") - mean)
+            x, x_final = self._shift_state(x, err), self._shift_state(x_final, err_final)
+            v = self.nets.forward(x)[1]  # g(s) is the same: the actor does not read the state
+            diff = diff - torch.einsum("s,bnso->bno", self._filter.C, err)
+        log_ratio = 0.5 * self._inv_var * (mem.field(steps, "old_sq") - (diff * diff).sum(-1))
+        return SimpleNamespace(steps=steps, x=x, x_final=x_final, v=v, log_ratio=log_ratio)
+
+    def _state_errors(self, win: Windows, delta: torch.Tensor) -> tuple[torch.Tensor, ...]:
+        """z(θ) − z_old at every slot (B, N, S, out) and after each window's last step
+        (B, n, S, out), from delta (B, N, out) = μ_old − g_θ at each slot. Both start at 0,
+        the recorded state at the window's start (docs/conditional.md):
+
+            e_k = Δ_k − C·ε_k,    ε_{k+1} = A ε_k + B e_k,    ε_0 = 0."""
+        f, (b, n), out = self._filter, win.start.shape, delta.shape[-1]
+        steps = int(win.lengths.max())
+        # Windows as rows of `steps` slots (padding adds 0), then one step of all at a time.
+        dense = torch.zeros(b, n * steps, out, device=self.device)
+        flat = (win.window * steps + win.offset)[..., None].expand_as(delta)
+        dense = dense.scatter_add_(1, flat, delta * win.valid[..., None]).view(b, n, steps, out)
+        eps = torch.zeros(b, n, f.size, out, device=self.device)
+        states = [eps]
+        for k in range(steps):
+            e = dense[:, :, k] - torch.einsum("s,bnso->bno", f.C, eps)
+            eps = torch.einsum("st,bnto->bnso", f.A, eps) + f.B[:, None] * e[:, :, None]
+            states.append(eps)
+        states = torch.stack(states, dim=2).view(b, n * (steps + 1), f.size, out)
+        at = lambda index: states.gather(  # noqa: E731
+            1, index[..., None, None].expand(*index.shape, f.size, out))
+        lengths = torch.as_tensor(win.lengths, device=self.device)
+        arange = torch.arange(n, device=self.device)[None] * (steps + 1)
+        return at(win.window * (steps + 1) + win.offset), at(arange + lengths)
+
+    def _shift_state(self, x: torch.Tensor, err: torch.Tensor) -> torch.Tensor:
+        """Inputs x̃ with their noise-state features moved by err (…, S, out)."""
+        shifted = x.clone()
+        shifted[..., self._state_inputs] += err.flatten(-2) / self._filter.scale
+        return shifted
+
+    def _pathwise(self, win: Windows, x: torch.Tensor, x_final: torch.Tensor, c: torch.Tensor,
+                  terminal: torch.Tensor) -> torch.Tensor:
+        """(B, n, out): γ c_0 ∂V(s', z')/∂g at each window start. The next noise state
+        z' = A z + B (a − g(s) − C z) moves with the policy mean: ∂z'/∂g = −B."""
+        two = torch.as_tensor(win.lengths >= 2, device=self.device)
+        second = x.gather(1, (win.first_slot + 1).clamp(max=x.shape[1] - 1)[..., None]
+                          .expand(-1, -1, x.shape[-1]))
+        x_next = torch.where(two[..., None], second, x_final)
+        grad = self.nets.value_input_gradient(x_next)[..., self._state_inputs]
+        grad = grad.unflatten(-1, (self._filter.size, -1))  # (B, n, S, out)
+        alive = ~terminal.gather(1, win.first_slot)
+        weight = self.setup.gamma * c.gather(1, win.first_slot) * alive / self._filter.scale
+        return -weight[..., None] * torch.einsum("s,bnso->bno", self._filter.B, grad)
 
     def _truncated_products(self, log_ratio: torch.Tensor, win: Windows) -> torch.Tensor:
         """c (B, N): each slot's product of ratios from its window's start, truncated."""
@@ -219,14 +312,18 @@ class BatchedACER:
             return self._b * torch.tanh(product / self._b)
         return torch.clamp(product, max=self._b)
 
-    def ascent(self, win: Windows, D: torch.Tensor) -> torch.Tensor:
+    def ascent(self, win: Windows, D: torch.Tensor,
+               pathwise: torch.Tensor | None = None) -> torch.Tensor:
         """(B, size): per agent, the minibatch's mean ascent direction of
-        D·(log π(a_i|s_i) + V(s_i)) less the bound penalty, over every parameter."""
+        D·(log π(a_i|s_i) + V(s_i)) (+ pathwise (B, n, out) along ∂g(s_i)/∂θ) less the bound
+        penalty, over every parameter."""
         steps = self.mem.gather(win.start)
         x0, action0 = self.mem.field(steps, "x").contiguous(), self.mem.field(steps, "action")
         g, _, hidden = self.nets.forward(x0)
         weight = D / D.shape[1]
         du = weight[..., None] * (action0 - g) * self._inv_var
+        if pathwise is not None:
+            du += pathwise / D.shape[1]
         if self._bound is not None and self._penalty:
             excess = torch.relu(g.abs() - self._bound) * torch.sign(g)
             du -= (2 * self._penalty / D.shape[1]) * excess

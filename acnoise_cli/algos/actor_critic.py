@@ -9,12 +9,18 @@ For B independent agents at once (one per seed), at every step:
 with ∇_θ log N(a; g, σ²I) = Σ_j (a_j − g_j)/σ² ∇_θ g_j. The policy density is the marginal
 N(g(s), σ²I) whatever the noise process (paper Sec. III-B), so every noise kind plugs in
 unchanged. Traces restart at every episode start.
+
+`algo.density=conditional` (`..conditioning`, docs/conditional.md): the last inputs are the
+noise's state, read by the critic only; the density is the action's law given that state,
+and the actor also follows the pathwise term γ ∂V(s', z')/∂g, since the next noise state z'
+moves with the policy mean.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..noise import StateFilter
 from ..timescale import Setup
 from . import mlp_kernels as kernels
 from .mlp import ActorCriticNets, Layout, f64, init_params
@@ -26,7 +32,9 @@ class BatchedActorCritic:
     def __init__(self, obs_dim: int, action_dim: int, setup: Setup,
                  rngs: list[np.random.Generator], hidden: int = 40,
                  action_bound: float | None = None, squash_mean: bool = False,
-                 pullback: float = 1.0, device: str = "cpu"):
+                 pullback: float = 1.0, critic_only_inputs: int = 0,
+                 density_sigma: float | None = None, noise_filter: StateFilter | None = None,
+                 device: str = "cpu"):
         if device != "cpu":  # a compiled CPU loop: one 40-unit net per step gains nothing on a GPU
             raise ValueError(f"device={device}: the classic actor-critic runs on the cpu only; "
                              "valid: cpu (algo=acer runs on cuda too)")
@@ -38,10 +46,20 @@ class BatchedActorCritic:
         # Small output weights: the first policy is close to g ≡ 0 and V ≡ 0.
         self.nets = ActorCriticNets(layout, init_params(layout, list(rngs), out_scale=0.1))
         self.trace = np.zeros_like(self.nets.params)
+        # The actor never reads the critic-only inputs: those weights are 0 and never move.
+        blind = np.zeros((1, layout.size), bool)
+        layout.views(blind)[0][:, obs_dim - critic_only_inputs:, :hidden] = True
+        blind = blind[0]
+        self.nets.params[:, blind] = 0.0
+        actor = layout.actor_mask() & ~blind
         # Actor and critic share one flat row; each parameter gets its own step size.
-        self._step_size = np.where(layout.actor_mask(), setup.actor_lr, setup.critic_lr)
+        self._step_size = np.where(actor, setup.actor_lr, np.where(blind, 0.0, setup.critic_lr))
+        self._actor_step = np.where(actor, setup.actor_lr, 0.0)
         self._decay = setup.gamma * setup.lam
-        self._inv_var = 1.0 / setup.sigma**2 if setup.sigma > 0 else 0.0
+        sigma = setup.sigma if density_sigma is None else density_sigma
+        self._inv_var = 1.0 / sigma**2 if sigma > 0 else 0.0
+        self._filter = noise_filter if noise_filter is not None and noise_filter.size else None
+        self._state_inputs = slice(obs_dim - critic_only_inputs, obs_dim)
         # Beyond the actuator range every action clips to the same force, the log-density
         # gradient carries no signal, and the actor can drift there for good (seen: agents
         # that push off the track every episode). Two remedies: squash_mean, g = b·tanh(z/b)
@@ -50,7 +68,7 @@ class BatchedActorCritic:
         self._bound = action_bound
         self._squash = squash_mean and action_bound is not None
         self._pullback = pullback if action_bound is not None and not self._squash else 0.0
-        self._pullback_step = self._pullback * np.where(layout.actor_mask(), setup.actor_lr, 0.0)
+        self._pullback_step = self._pullback * self._actor_step
         self._obs = self._hidden = self._mean = self._value = self._squash_slope = None
         self._unit_slope = np.ones((self.n_agents, action_dim))
 
@@ -71,13 +89,29 @@ class BatchedActorCritic:
         """One update from (s, a, r, s') of the last `act`; returns the TD errors (B,)."""
         td = np.empty(self.n_agents)
         slope = self._unit_slope if self._squash_slope is None else self._squash_slope
+        pathwise = None if self._filter is None else \
+            self.nets.gradient(self._obs, self._hidden,
+                               self._pathwise(next_obs, terminated) * slope).copy()
         gamma, decay, inv_var, step_size, bound, pullback_step = self.update_constants()
         kernels.actor_critic_update(
             self.nets.params, self.trace, self.nets.grad, f64(self._obs), self._hidden,
             self._mean, self._value, f64(action), f64(reward), self.nets.value(next_obs),
             np.ascontiguousarray(terminated, dtype=np.bool_), gamma, decay, inv_var, slope,
             step_size, bound, pullback_step, *self.nets.dims, td)
+        if pathwise is not None:  # the actor's part of it only
+            self.nets.params += self._actor_step * pathwise
         return td
+
+    def _pathwise(self, next_obs: np.ndarray, terminated: np.ndarray) -> np.ndarray:
+        """(B, out): γ ∂V(s', z')/∂g at the step just taken. The next noise state
+        z' = A z + B (a − g(s) − C z) moves with the mean: ∂z'/∂g = −B."""
+        w1, b1, _, _, w2c, _ = self.nets.layout.views(self.nets.params)
+        h = self.nets.layout.n_hidden
+        hidden = np.tanh(np.einsum("bi,bih->bh", next_obs, w1[..., h:]) + b1[:, h:])
+        grad = np.einsum("bih,bh->bi", w1[..., h:], w2c * (1 - hidden * hidden))
+        grad = grad[:, self._state_inputs].reshape(len(grad), self._filter.size, -1)
+        weight = self.setup.gamma * ~np.asarray(terminated, bool) / self._filter.scale
+        return -weight[:, None] * np.einsum("s,bso->bo", self._filter.B, grad)
 
     def update_constants(self) -> tuple[float, float, float, np.ndarray, float, np.ndarray]:
         """(γ, γλ, 1/σ², step size per parameter, pull-back bound (≤ 0: off), pull-back

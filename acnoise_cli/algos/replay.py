@@ -36,15 +36,19 @@ class Windows:
 class ReplayMemory:
     """B rings of `capacity` steps: x̃ = [obs, 1] (the networks' input), action, the squared
     distance ‖a − μ‖² to the policy mean it was taken under, reward, terminal (packed in one
-    tensor, so one gather fetches a step), and [next_obs, 1]; plus, per step, the absolute
-    index of its episode's last step."""
+    tensor, so one gather fetches a step; optionally μ too), and [next_obs, 1]; plus, per
+    step, the absolute index of its episode's last step."""
 
     def __init__(self, n_agents: int, capacity: int, obs_dim: int, action_dim: int,
-                 device: torch.device):
+                 device: torch.device, keep_means: bool = False):
+        """keep_means: also store the policy mean μ itself (a conditional density needs it)."""
         b, cap, i, o = n_agents, capacity, obs_dim, action_dim
         self.columns = {"x": slice(0, i + 1), "action": slice(i + 1, i + 1 + o),
                         "old_sq": i + 1 + o, "reward": i + 2 + o, "terminal": i + 3 + o}
-        self.steps = torch.zeros(b, cap, i + 4 + o, device=device)
+        if keep_means:
+            self.columns["mean"] = slice(i + 4 + o, i + 4 + 2 * o)
+        self._keep_means = keep_means
+        self.steps = torch.zeros(b, cap, i + 4 + o + o * keep_means, device=device)
         self.next_obs = torch.zeros(b, cap, i + 1, device=device)
         self.episode_last = np.full((b, cap), _OPEN, dtype=np.int64)
         self.episode_first = np.zeros(b, dtype=np.int64)  # absolute index of each episode start
@@ -61,8 +65,8 @@ class ReplayMemory:
         """Store one step of every agent (each argument (B, ...); x, next_x with their 1)."""
         pos = self.stored % self.capacity
         old_sq = ((action - mean) ** 2).sum(dim=1, keepdim=True)
-        self.steps[:, pos] = torch.cat([x, action, old_sq, reward[:, None],
-                                        terminal[:, None].float()], dim=1)
+        fields = [x, action, old_sq, reward[:, None], terminal[:, None].float()]
+        self.steps[:, pos] = torch.cat(fields + [mean] * self._keep_means, dim=1)
         self.next_obs[:, pos] = next_x
         self.episode_last[:, pos] = _OPEN
         self.stored += 1

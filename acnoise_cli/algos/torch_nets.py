@@ -86,6 +86,13 @@ class TorchNets:
         out = torch.bmm(hidden, self.heads).add_(self.head_bias[:, None])
         return out[..., :-1], out[..., -1], hidden
 
+    def value_input_gradient(self, x: torch.Tensor) -> torch.Tensor:
+        """∂V/∂x̃ (B, N, in + 1) at states x̃ (B, N, in + 1)."""
+        h = self.layout.n_hidden
+        hidden = torch.tanh(torch.bmm(x, self.first[..., h:]))
+        back = (1 - hidden * hidden).mul_(self.heads[:, None, h:, -1])
+        return torch.bmm(back, self.first[..., h:].transpose(1, 2))
+
     def direction(self, x: torch.Tensor, hidden: torch.Tensor, du: torch.Tensor,
                   dv: torch.Tensor) -> torch.Tensor:
         """(B, size): Σ_n [du·∂g/∂θ, dv·∂V/∂w] at the forward pass (x̃, hidden), for

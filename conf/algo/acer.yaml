@@ -19,9 +19,9 @@ truncation_kind: hard
 optimizer: adam     # adam: Adam's steps (authors'; β1 0.9, β2 0.999); sgd: plain steps β·direction
 bound_penalty: 0.001  # weight of Σ max(0, |g| − bound)² in the actor's loss (authors' actor_beta_penalty)
 learning_starts: 1000  # env steps stored before the first update (authors' learning_starts)
-# true: the critic also reads the noise's state (its M − 1 past ζ) and the density is ξ's
-# law given it, N(g(s), σ²/M); the actor still sees s only (acnoise_cli/conditioning.py).
-# White noise: no change. Not the paper's: it treats every noise as white (Sec. III-B).
-condition_on_noise: false
+# marginal: the density of a_t is N(g(s_t), σ²I) whatever the noise (the paper's, Sec. III-B).
+# conditional: the law of a window's actions given the noise state before it; the critic
+# also reads that state (docs/conditional.md). White noise: no change.
+density: marginal
 actor_out_init: 0.1      # actor's output weights ~ U(±x/√H); 0: g(s) = 0 at the start
 actor_warmup_steps: 0    # only the critic learns for the first N stored steps

@@ -7,3 +7,7 @@ critic_lr: null     # null = derived (eq. 31)
 hidden: 40          # tanh units in the actor's and the critic's hidden layer
 squash_mean: false  # true: g = F·tanh(z/F) inside the actuator range ±F (saturates: a trap)
 pullback: 1.0       # else: a step of pullback·β^θ pulls a mean outside ±F back towards it
+# marginal: the density of a_t is N(g(s_t), σ²I) whatever the noise (the paper's, Sec. III-B).
+# conditional: its law given the noise's state, which the critic also reads
+# (docs/conditional.md). White noise: no change.
+density: marginal

@@ -1,0 +1,214 @@
+"""`algo.density=conditional`: the noise's state-space law against the processes themselves,
+ACER's window densities against brute-force Gaussians (the MA(M) band and ACERAC's AR(1)
+covariance), the pathwise term against finite differences, and both learners end to end."""
+
+import numpy as np
+import pytest
+import torch
+from scipy import stats
+
+from acnoise_cli.algos.acer import BatchedACER
+from acnoise_cli.algos.actor_critic import BatchedActorCritic
+from acnoise_cli.conditioning import NoiseConditioning
+from acnoise_cli.config import compose_config, effective_setup
+from acnoise_cli.noise import make_noise
+from acnoise_cli.runner import run_batch
+from acnoise_cli.timescale import Setup
+
+NOISES = [("moving_average", {"M": 3}), ("moving_average", {"M": 5}),
+          ("ar1", {"alpha": 0.6}), ("ou", {"theta": 4.0, "dt": 0.05})]
+ENV_DIM, ACTION_DIM, SIGMA = 2, 2, 0.7
+
+
+def process(kind, params, rows=2, seed=0):
+    return make_noise(kind, SIGMA, (rows, ACTION_DIM),
+                      [np.random.default_rng(seed + k) for k in range(rows)], **params)
+
+
+@pytest.mark.parametrize(("kind", "params"), NOISES)
+def test_the_state_filter_moves_as_the_process_does(kind, params):
+    """ξ_t = C·z_t + ζ_t and z_{t+1} = A z_t + B ζ_t, z the features × scale; ζ_t has the
+    fresh std."""
+    noise = process(kind, params)
+    f = noise.state_filter()
+    zetas = []
+    for _ in range(400):
+        features, predicted = noise.state()
+        z = features.reshape(2, f.size, ACTION_DIM) * f.scale
+        np.testing.assert_allclose(predicted, np.einsum("s,bso->bo", f.C, z), atol=1e-12)
+        zeta = noise.sample() - predicted
+        after = noise.state()[0].reshape(2, f.size, ACTION_DIM) * f.scale
+        expected = np.einsum("st,bto->bso", f.A, z) + f.B[:, None] * zeta[:, None]
+        np.testing.assert_allclose(after, expected, atol=1e-12)
+        zetas.append(zeta)
+    # 1600 draws: the std's relative standard error is ~1.8 %; 4.5 of them
+    assert np.std(zetas) == pytest.approx(noise.fresh_std(), rel=0.08)
+
+
+def conditional_agent(kind, params, steps=80, **options):
+    """A conditional ACER agent whose memory holds `steps` steps of random states under
+    `kind` noise (episodes end now and then, as the noise restarts), and whose policy has
+    moved on since. Returns (agent, noise filter)."""
+    rng = np.random.default_rng(3)
+    noise = process(kind, params)
+    view = NoiseConditioning(noise)
+    setup = Setup(dt=0.1, gamma=0.9, lam=0.8, sigma=SIGMA, actor_lr=0.01, critic_lr=0.01)
+    options = {"hidden": 5, "memory": 128, "window": 7, "updates_per_step": 0,
+               "batch_windows": 24, "truncation": 1e6, **options}
+    agent = BatchedACER(ENV_DIM + view.extra_inputs, ACTION_DIM, setup,
+                        [np.random.default_rng(10 + k) for k in range(2)],
+                        **options, **view.agent_options())
+    obs = rng.normal(size=(2, ENV_DIM))
+    for t in range(steps):
+        inputs, predicted = view.inputs(obs)
+        action = agent.act(inputs, noise.sample())
+        obs = rng.normal(size=(2, ENV_DIM))
+        agent.learn(action - predicted, rng.normal(size=2), view.inputs(obs)[0],
+                    rng.random(2) < 0.03)
+        if t in (25, 60):
+            done = np.ones(2, bool)
+            noise.reset(done)
+            agent.start_episodes(done)
+    blind = agent.nets.params == 0  # the heads' zero blocks and the actor's state weights
+    moved = 0.2 * torch.randn(agent.nets.params.shape, generator=torch.Generator().manual_seed(4))
+    agent.nets.params += moved * ~blind
+    return agent, noise.state_filter()
+
+
+def brute_force_log_ratio(agent, f, k, start, length):
+    """log p_θ − log p_old of one window's actions given the recorded noise state at its
+    start, from the joint Gaussian of the window's noise written out in full."""
+    mem, sigma = agent.mem, SIGMA
+    cols, pos = mem.columns, [(start + j) % mem.capacity for j in range(length)]
+    rows = mem.steps[k, pos].double()
+    x = rows[:, cols["x"]]
+    features = x[:, ENV_DIM:-1].numpy().reshape(length, f.size, ACTION_DIM) * f.scale
+    own, old = rows[:, cols["action"]].numpy(), rows[:, cols["mean"]].numpy()
+    action = own + np.einsum("s,tso->to", f.C, features)  # what the robot did
+    z0 = features[0]
+    lags = np.subtract.outer(np.arange(length), np.arange(length))
+    if f.size and np.allclose(f.C, 1):  # MA(M), M = S + 1; z0 oldest first
+        q = f.scale**2
+        band = ((lags >= 0) & (lags <= f.size)).astype(float)
+        cov = q * band @ band.T
+        known = np.array([sum((z0[f.size + t - j] for j in range(t + 1, f.size + 1)),
+                              np.zeros(ACTION_DIM)) for t in range(length)])
+    else:  # AR(1): ACERAC's Λ[i, j] = α^|i−j| − α^(i+j+2), times σ²
+        alpha = float(f.A[0, 0])
+        t = np.arange(length)
+        cov = sigma**2 * (alpha ** np.abs(lags) - alpha ** np.add.outer(t, t + 2))
+        known = alpha ** (t + 1)[:, None] * z0[0][None]
+    g = agent.nets.forward(x.float()[None].expand(agent.n_agents, -1, -1).contiguous())[0]
+    current = g[k].double().numpy()
+
+    def log_p(mean):
+        return sum(stats.multivariate_normal(known[:, d], cov).logpdf(action[:, d] - mean[:, d])
+                   for d in range(ACTION_DIM))
+
+    return log_p(current) - log_p(old)
+
+
+@pytest.mark.parametrize(("kind", "params"), NOISES)
+def test_window_density_ratios_are_those_of_the_joint_gaussian(kind, params):
+    agent, f = conditional_agent(kind, params)
+    win = agent.draw_windows()
+    seen = agent.replayed(win)
+    per_window = torch.zeros(win.start.shape, dtype=torch.float64).scatter_add_(
+        1, win.window, seen.log_ratio.double() * win.valid)
+    checked = 0
+    for k in range(2):
+        for w in range(win.start.shape[1]):
+            length = int(win.lengths[k, w])
+            expected = brute_force_log_ratio(agent, f, k, int(win.start[k, w]), length)
+            assert float(per_window[k, w]) == pytest.approx(expected, rel=1e-3, abs=1e-3)
+            checked += length > 1
+    assert checked > 10  # windows of several steps, where the state moves within the window
+
+
+def test_the_pathwise_term_is_the_critics_slope_along_the_next_noise_state():
+    agent, f = conditional_agent("moving_average", {"M": 3})
+    win = agent.draw_windows()
+    seen = agent.replayed(win)
+    ones = torch.ones(win.valid.shape)
+    alive = torch.zeros(win.valid.shape, dtype=torch.bool)
+    path = agent._pathwise(win, seen.x, seen.x_final, ones, alive)
+    k, w = 0, int(np.argmax(win.lengths[0] >= 2))
+    x_next = seen.x[k, int(win.first_slot[k, w]) + 1].double()
+    v = lambda x: float(agent.nets.forward(  # noqa: E731
+        x.float()[None, None].expand(2, 1, -1).contiguous())[1][k, 0])
+    h = 1e-2
+    for d in range(ACTION_DIM):
+        shift = torch.zeros_like(x_next)
+        # g up by h: ζ_t, the newest state component, down by h (in feature units ÷ scale)
+        shift[ENV_DIM + (f.size - 1) * ACTION_DIM + d] = -h / f.scale
+        slope = (v(x_next + shift) - v(x_next - shift)) / (2 * h)
+        assert float(path[k, w, d]) == pytest.approx(agent.setup.gamma * slope, rel=2e-2,
+                                                     abs=1e-4)
+
+
+def test_value_input_gradient_matches_autograd():
+    agent, _ = conditional_agent("ar1", {"alpha": 0.6}, steps=10)
+    x = torch.randn(2, 5, agent.nets.layout.n_in + 1)
+    x[..., -1] = 1.0
+    x.requires_grad_(True)
+    agent.nets.forward(x)[1].sum().backward()
+    torch.testing.assert_close(agent.nets.value_input_gradient(x.detach()), x.grad,
+                               rtol=1e-4, atol=1e-6)
+
+
+def trained(algo, density, policy, episodes=3):
+    cfg = compose_config([f"algo={algo}", "dt=0.1", f"algo.density={density}", *policy,
+                          *(["algo.memory=500", "algo.learning_starts=20",
+                             "algo.batch_windows=8"] if algo == "acer" else [])])
+    return run_batch(cfg, effective_setup(cfg), [0, 1], episodes)
+
+
+@pytest.mark.parametrize("algo", ["acer", "actor_critic"])
+def test_white_noise_is_unchanged_bit_for_bit(algo):
+    plain = trained(algo, "marginal", ["policy=white"])
+    conditional = trained(algo, "conditional", ["policy=white"])
+    assert plain.returns == conditional.returns
+
+
+@pytest.mark.parametrize("algo", ["acer", "actor_critic"])
+@pytest.mark.parametrize("policy", [["policy=autocorrelated", "policy.M=3"],
+                                    ["policy=ar1"], ["policy=ou"]])
+def test_both_learners_train_under_the_conditional_density(algo, policy):
+    out = trained(algo, "conditional", policy)
+    assert out.status == ["finished", "finished"]
+    assert all(len(r) == 3 and np.isfinite(r).all() for r in out.returns)
+    assert out.returns != trained(algo, "marginal", policy).returns
+
+
+def test_the_actor_critic_never_reads_the_noise_state():
+    from acnoise_cli.runner import BatchTrainer
+
+    cfg = compose_config(["dt=0.1", "algo.density=conditional", "policy=autocorrelated",
+                          "policy.M=3"])
+    trainer = BatchTrainer(cfg, effective_setup(cfg), [0, 1], episodes=2)
+    for _ in range(300):
+        trainer.step()
+    agent = trainer.agent
+    assert isinstance(agent, BatchedActorCritic)
+    w1 = agent.nets.layout.views(agent.nets.params)[0]
+    env_dim, h = trainer.env.obs_dim, agent.nets.layout.n_hidden
+    assert (w1[:, env_dim:, :h] == 0).all() and (w1[:, env_dim:, h:] != 0).all()
+    assert agent._inv_var == pytest.approx(3 / SIGMA_OF(cfg) ** 2)
+
+
+def SIGMA_OF(cfg):  # noqa: N802 - reads as the σ of that configuration
+    return effective_setup(cfg).setup.sigma
+
+
+def test_pink_noise_is_refused_with_the_reason():
+    from acnoise_cli.errors import UserError
+
+    with pytest.raises(UserError, match="no finite state"):
+        trained("acer", "conditional", ["policy=pink"])
+
+
+def test_an_unknown_density_is_one_clear_error():
+    from acnoise_cli.errors import UserError
+
+    with pytest.raises(UserError, match="algo.density='joint' is invalid; valid: marginal"):
+        trained("acer", "joint", ["policy=white"])
