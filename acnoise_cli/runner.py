@@ -129,8 +129,7 @@ class BatchTrainer:
         # Not part of checkpointed(): it holds only references to the objects above.
         self._fused = (FusedCartPoleLoop(self.env, self.noise, self.agent, self.stats,
                                          self._scale)
-                       if fused and isinstance(self._view, Unconditioned)
-                       and FusedCartPoleLoop.supports(self.env, self.noise, self.agent)
+                       if fused and FusedCartPoleLoop.supports(self.env, self.noise, self.agent)
                        else None)
 
     def checkpointed(self) -> SimpleNamespace:

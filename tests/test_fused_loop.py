@@ -25,7 +25,10 @@ def run_steps(t, steps):
 
 
 @pytest.mark.parametrize("overrides", [["dt=0.1", "policy=white"],
-                                       ["dt=0.02", "policy=autocorrelated"]])
+                                       ["dt=0.02", "policy=autocorrelated"],
+                                       ["dt=0.02", "policy=autocorrelated",
+                                        "algo.density=conditional"],
+                                       ["dt=0.1", "policy=white", "algo.density=conditional"]])
 def test_fused_and_generic_paths_give_the_same_numbers(overrides):
     fused, generic = run(trainer(overrides)), run(trainer(overrides, fused=False))
     assert fused._fused is not None and generic._fused is None
@@ -70,5 +73,7 @@ def test_other_combinations_take_the_generic_path(overrides):
     assert trainer(overrides, seeds=(0,))._fused is None
 
 
-def test_resume_is_bit_identical_on_the_fused_path(assert_resume_is_bit_identical):
-    assert_resume_is_bit_identical(["dt=0.05", "policy=autocorrelated"], steps=150)
+@pytest.mark.parametrize("density", ["marginal", "conditional"])
+def test_resume_is_bit_identical_on_the_fused_path(assert_resume_is_bit_identical, density):
+    assert_resume_is_bit_identical(["dt=0.05", "policy=autocorrelated",
+                                    f"algo.density={density}"], steps=150)

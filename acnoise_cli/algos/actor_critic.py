@@ -105,13 +105,22 @@ class BatchedActorCritic:
     def _pathwise(self, next_obs: np.ndarray, terminated: np.ndarray) -> np.ndarray:
         """(B, out): γ ∂V(s', z')/∂g at the step just taken. The next noise state
         z' = A z + B (a − g(s) − C z) moves with the mean: ∂z'/∂g = −B."""
-        w1, b1, _, _, w2c, _ = self.nets.layout.views(self.nets.params)
+        first, b_vec, weight, _ = self.pathwise_constants()
         h = self.nets.layout.n_hidden
-        hidden = np.tanh(np.einsum("bi,bih->bh", next_obs, w1[..., h:]) + b1[:, h:])
-        grad = np.einsum("bih,bh->bi", w1[..., h:], w2c * (1 - hidden * hidden))
-        grad = grad[:, self._state_inputs].reshape(len(grad), self._filter.size, -1)
-        weight = self.setup.gamma * ~np.asarray(terminated, bool) / self._filter.scale
-        return -weight[:, None] * np.einsum("s,bso->bo", self._filter.B, grad)
+        hidden_c = self.nets._hidden_units(next_obs[:, None, :], h, h)[:, 0]
+        du = np.empty((self.n_agents, self.nets.layout.n_out))
+        kernels.state_slope_rows(self.nets.params, hidden_c, *self.nets.dims, first, b_vec,
+                                 weight * ~np.asarray(terminated, bool), du)
+        return du
+
+    def pathwise_constants(self) -> tuple[int, np.ndarray, float, np.ndarray]:
+        """(first noise-state input, B (S,), γ ÷ the state's scale, actor step per
+        parameter): the pathwise term's fixed inputs, for this class and `fused_loop`.
+        B is empty under the marginal density (no term)."""
+        if self._filter is None:
+            return self.nets.layout.n_in, np.zeros(0), 0.0, self._actor_step
+        return (self._state_inputs.start, np.ascontiguousarray(self._filter.B, dtype=float),
+                self.setup.gamma / self._filter.scale, self._actor_step)
 
     def update_constants(self) -> tuple[float, float, float, np.ndarray, float, np.ndarray]:
         """(γ, γλ, 1/σ², step size per parameter, pull-back bound (≤ 0: off), pull-back

@@ -134,7 +134,38 @@ def gradient_row(p: np.ndarray, x: np.ndarray, hidden: np.ndarray, u: np.ndarray
             grad[i * width + j] = x[i] * grad[o_b1 + j]
 
 
+@njit(cache=True)
+def state_slope_row(p: np.ndarray, hidden_c: np.ndarray, n_in: int, h: int, n_out: int,
+                    first_state: int, b_vec: np.ndarray, weight: float, du: np.ndarray) -> None:
+    """du (out,) ← −weight · Σ_s B_s ∂V/∂x[first_state + s·out + o]: the slope of V along the
+    move of the next noise state when g_o rises (the pathwise term); hidden_c (H,) are the
+    critic's hidden units at that input x."""
+    o_w2c = _offsets(n_in, h, n_out)[3]
+    width = 2 * h
+    for o in range(n_out):
+        total = 0.0
+        for s in range(b_vec.shape[0]):
+            if b_vec[s] == 0.0:
+                continue
+            row = (first_state + s * n_out + o) * width + h
+            slope = 0.0
+            for j in range(h):
+                hc = hidden_c[j]
+                slope += p[row + j] * (p[o_w2c + j] * (1.0 - hc * hc))
+            total += b_vec[s] * slope
+        du[o] = -weight * total
+
+
 # ----------------------------------------------------------------------------- batches
+
+
+@njit(cache=True)
+def state_slope_rows(params: np.ndarray, hidden_c: np.ndarray, n_in: int, h: int, n_out: int,
+                     first_state: int, b_vec: np.ndarray, weights: np.ndarray,
+                     du: np.ndarray) -> None:
+    for k in range(params.shape[0]):
+        state_slope_row(params[k], hidden_c[k], n_in, h, n_out, first_state, b_vec,
+                        weights[k], du[k])
 
 
 @njit(cache=True)
