@@ -14,7 +14,8 @@ Rows (all on Cart-Pole Swing-Up at δ = 0.01, the paper's fine setting):
 Then Half-Cheetah at δ = 0.02: the raw env, acnoise's ACER at Fig. 3a's preset (B = 1 and
 10 seeds; per env step one update of 256 replayed windows per seed, the authors' intensity)
 and SB3's SAC at its defaults (one gradient step of 256 transitions per env step), with
-ACER's windows and replayed steps per second beside them.
+ACER's windows and replayed steps per second beside them; then ACER's autocorrelated arm
+under each `algo.density`, for what the conditional density costs.
 Ratios are against the SB3 peer from the same run, never against stored numbers.
 """
 
@@ -30,7 +31,7 @@ import numpy as np  # noqa: E402
 
 from acnoise_cli.config import compose_config, effective_setup  # noqa: E402
 from acnoise_cli.envs.cartpole import CartPoleSwingUpBatch, CartPoleSwingUpEnv  # noqa: E402
-from acnoise_cli.runner import BatchTrainer, run_batch  # noqa: E402
+from acnoise_cli.runner import DENSITIES, BatchTrainer, run_batch  # noqa: E402
 
 DT = 0.01
 
@@ -93,10 +94,11 @@ def cheetah_env_alone(steps: int = 4000) -> float:
     return steps / (time.perf_counter() - start)
 
 
-def acer_cheetah(n_seeds: int, steps_per_seed: int, warmup: int = 1000) -> tuple[float, float]:
+def acer_cheetah(n_seeds: int, steps_per_seed: int, warmup: int = 1000,
+                 arm: tuple[str, ...] = ("arm=white",)) -> tuple[float, float]:
     """(agent-steps/s, windows replayed/s) of ACER at Fig. 3a's preset, timed after its first
     `warmup` steps (learning starts there; the memory then holds more than a window)."""
-    cfg = compose_config(["experiment=fig3a", "arm=white", "eval_episodes=0"])
+    cfg = compose_config(["experiment=fig3a", *arm, "eval_episodes=0"])
     trainer = BatchTrainer(cfg, effective_setup(cfg), list(range(n_seeds)), 10**6)
     for _ in range(warmup):
         trainer.step()
@@ -171,12 +173,17 @@ def main() -> None:
     for b in (1, 10):
         rate, windows = acer_cheetah(b, int(400 * scale))
         rows.append((f"acnoise ACER (fig3a), B={b}", rate, "agent-steps/s"))
-        replay.append((b, windows))
+        replay.append((f"B={b}", windows))
+    for density in DENSITIES:  # the autocorrelated arm (MA(3)): what the conditional costs
+        rate, windows = acer_cheetah(10, int(400 * scale), arm=(
+            "arm=autocorrelated", f"algo.density={density}"))
+        rows.append((f"  autocorrelated, {density}", rate, "agent-steps/s"))
+        replay.append((f"B=10, autocorrelated, {density}", windows))
     rows.append(("SB3 SAC (defaults), 1 env", sac, "env-steps/s"))
     print_table("Half-Cheetah, dt=0.02 (frame_skip 2), one update per env step", rows,
                 "SB3 SAC", sac)
-    for b, windows in replay:
-        print(f"ACER B={b}: {windows:,.0f} windows replayed/s")
+    for label, windows in replay:
+        print(f"ACER {label}: {windows:,.0f} windows replayed/s")
 
 
 if __name__ == "__main__":
