@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from omegaconf import OmegaConf
 
 from .aggregate import (
     bootstrap_ci,
@@ -221,6 +222,15 @@ def render(out_dir: Path, statistic: str | None = None, x: str | None = None) ->
     return [*save_figure(fig, out_dir / f"{manifest['figure']}.png"), csv, md]
 
 
+def _learner(store: dict | str) -> str:
+    """'acer, density marginal': an arm's algorithm and density, from its stored config."""
+    configs = sorted(store_path(store).glob("seed*/config.yaml"))
+    if not configs:
+        return "unknown (no stored config)"
+    algo = OmegaConf.load(configs[0]).algo
+    return f"{algo.name}, density {algo.get('density', 'marginal')}"
+
+
 def _markdown(manifest: dict, data: dict) -> str:
     lines = [f"# {manifest['figure']}: measured against the paper's claims", ""]
     for panel, (_, table) in data.items():
@@ -228,7 +238,8 @@ def _markdown(manifest: dict, data: dict) -> str:
         lines += [f"## {panel}: {meta['title']}", "", f"Paper: {meta['claim']}", ""]
         stores = manifest["panels"][panel]
         runs = "; ".join(f"{arm} `{store_path(store).name}`" for arm, store in stores.items())
-        lines += [f"Runs: {runs}", ""]
+        learners = sorted({_learner(store) for store in stores.values()})
+        lines += [f"Runs: {runs}", "", f"Learner: {', '.join(learners)}.", ""]
         lines += [f"- {line}" for line in _verdict(table)]
         excluded = [f"{r.arm}: {r.excluded_seeds}" for r in table.itertuples()
                     if r.excluded_seeds not in ("[]", "")]

@@ -24,6 +24,7 @@ def test_reproduce_fig3b_smoke_writes_figure_and_summaries(cli, tmp_path):
     assert 0 <= row["final_terminated"] <= 1 and 0 <= row["eval_terminated"] <= 1
     text = (out_dir / "summary.md").read_text()
     assert "Paper:" in text and "Final return: white" in text
+    assert "Learner: actor_critic, density marginal." in text
     assert "Paired difference, autocorrelated − white (2 seeds paired by index)" in text
     assert "Too few episodes to judge the final performance: 3 per seed" in text  # smoke
     assert text.count("without noise (the policy mean, learning off; 2 seeds)") == 2
