@@ -212,3 +212,32 @@ def test_an_unknown_density_is_one_clear_error():
 
     with pytest.raises(UserError, match="algo.density='joint' is invalid; valid: marginal"):
         trained("acer", "joint", ["policy=white"])
+
+
+def test_a_seed_alone_equals_the_same_seed_in_a_batch_bit_for_bit():
+    cfg = compose_config(["algo=acer", "dt=0.1", "algo.memory=500", "algo.learning_starts=50",
+                          "algo.batch_windows=8", "algo.density=conditional",
+                          "policy=autocorrelated", "policy.M=3"])
+    eff = effective_setup(cfg)
+    batch = run_batch(cfg, eff, list(range(6)), episodes=2)
+    alone = run_batch(cfg, eff, [5], episodes=2)
+    assert batch.returns[5] == alone.returns[0] and batch.returns[4] != batch.returns[5]
+
+
+@pytest.mark.parametrize(("kind", "params"), NOISES)
+def test_the_compiled_and_the_stepwise_state_recursions_agree(kind, params):
+    """The CPU runs the window recursion compiled; other devices, as torch steps."""
+    agent, _ = conditional_agent(kind, params)
+    win = agent.draw_windows()
+    b, n = win.start.shape
+    steps = int(win.lengths.max())
+    dense = torch.randn(b * n, steps + 1, ACTION_DIM, generator=torch.Generator().manual_seed(5))
+    compiled = torch.zeros(b * n, steps + 1, agent._filter.size, ACTION_DIM)
+    from acnoise_cli.algos.acer import _window_state_errors
+
+    f, (source, coef) = agent._filter, agent._transition
+    _window_state_errors(dense.numpy(), win.lengths.ravel(), source.numpy(), coef.numpy(),
+                         f.B.numpy(), f.C.numpy(), compiled.numpy())
+    stepwise = agent._state_errors_stepwise(dense, win.lengths.ravel())
+    torch.testing.assert_close(compiled, stepwise, rtol=1e-5, atol=1e-5)
+    assert compiled.abs().sum() > 0

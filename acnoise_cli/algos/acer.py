@@ -36,6 +36,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import torch
+from numba import njit
 
 from ..noise import StateFilter
 from ..timescale import Setup
@@ -47,6 +48,21 @@ _OUT_SCALE = 0.1  # output weights ~ U(±0.1/√H): the critic's, and the actor'
 _OPTIMIZERS = ("adam", "sgd")
 _LENGTHS = ("geometric", "fixed")
 _TRUNCATIONS = ("hard", "soft")
+
+
+@njit(cache=True)
+def _window_state_errors(delta, lengths, source, coef, b_vec, c_vec, eps) -> None:
+    """eps (W, steps + 1, S, out) ← the state errors of each window (BatchedACER.
+    _state_errors), from delta (W, steps + 1, out) and the windows' lengths (W,)."""
+    n_state, out = eps.shape[2], eps.shape[3]
+    for w in range(delta.shape[0]):
+        for k in range(lengths[w]):
+            for o in range(out):
+                e = delta[w, k, o]
+                for s in range(n_state):
+                    e -= c_vec[s] * eps[w, k, s, o]
+                for s in range(n_state):
+                    eps[w, k + 1, s, o] = eps[w, k, source[s], o] * coef[s] + b_vec[s] * e
 
 
 def _check(ok: bool, message: str) -> None:
@@ -146,7 +162,15 @@ class BatchedACER:
                f"noise_filter has {noise_filter.size} state components per action dimension; "
                f"the critic's {state_inputs} extra inputs need {state_inputs / action_dim:g}")
         tensor = lambda a: torch.as_tensor(a, dtype=torch.float32, device=self.device)  # noqa: E731
-        return replace(noise_filter, A=tensor(noise_filter.A), B=tensor(noise_filter.B),
+        # A has one entry per row at most (a shift, or α): A z = z[source] · coef, which
+        # keeps every window's arithmetic elementwise, its own whatever shares the batch.
+        A = np.asarray(noise_filter.A, dtype=float)
+        _check(((A != 0).sum(axis=1) <= 1).all(),
+               "noise_filter: a state transition with one entry per row at most is expected")
+        source = np.abs(A).argmax(axis=1)
+        self._transition = (torch.as_tensor(source, device=self.device),
+                            tensor(A[np.arange(len(A)), source]))
+        return replace(noise_filter, A=tensor(A), B=tensor(noise_filter.B),
                        C=tensor(noise_filter.C))
 
     def _weights_from_last_inputs(self, count: int) -> np.ndarray:
@@ -263,25 +287,45 @@ class BatchedACER:
         (B, n, S, out), from delta (B, N, out) = μ_old − g_θ at each slot. Both start at 0,
         the recorded state at the window's start (docs/conditional.md):
 
-            e_k = Δ_k − C·ε_k,    ε_{k+1} = A ε_k + B e_k,    ε_0 = 0."""
+            e_k = Δ_k − C·ε_k,    ε_{k+1} = A ε_k + B e_k,    ε_0 = 0.
+
+        A window's recursion is sequential: compiled on the CPU, a torch step over all
+        windows at a time elsewhere. Each window's arithmetic is its own either way."""
         f, (b, n), out = self._filter, win.start.shape, delta.shape[-1]
         steps = int(win.lengths.max())
-        # Windows as rows of `steps` slots (padding adds 0), then one step of all at a time.
-        dense = torch.zeros(b, n * steps, out, device=self.device)
-        flat = (win.window * steps + win.offset)[..., None].expand_as(delta)
-        dense = dense.scatter_add_(1, flat, delta * win.valid[..., None]).view(b, n, steps, out)
-        eps = torch.zeros(b, n, f.size, out, device=self.device)
-        states = [eps]
-        for k in range(steps):
-            e = dense[:, :, k] - torch.einsum("s,bnso->bno", f.C, eps)
-            eps = torch.einsum("st,bnto->bnso", f.A, eps) + f.B[:, None] * e[:, :, None]
-            states.append(eps)
-        states = torch.stack(states, dim=2).view(b, n * (steps + 1), f.size, out)
-        at = lambda index: states.gather(  # noqa: E731
-            1, index[..., None, None].expand(*index.shape, f.size, out))
-        lengths = torch.as_tensor(win.lengths, device=self.device)
-        arange = torch.arange(n, device=self.device)[None] * (steps + 1)
-        return at(win.window * (steps + 1) + win.offset), at(arange + lengths)
+        rows = win.window + torch.arange(b, device=self.device)[:, None] * n
+        dense = torch.zeros(b * n * (steps + 1), out, device=self.device)
+        dense.index_add_(0, (rows * (steps + 1) + win.offset).ravel(),
+                         (delta * win.valid[..., None]).reshape(-1, out))
+        dense = dense.view(b * n, steps + 1, out)
+        lengths = win.lengths.ravel()
+        if self.device.type == "cpu":
+            eps = torch.zeros(b * n, steps + 1, f.size, out)
+            _window_state_errors(dense.numpy(), lengths, self._transition[0].numpy(),
+                                 self._transition[1].numpy(), f.B.numpy(), f.C.numpy(),
+                                 eps.numpy())
+        else:
+            eps = self._state_errors_stepwise(dense, lengths)
+        eps = eps.view(b * n * (steps + 1), f.size, out)
+        final = torch.as_tensor(lengths, device=self.device).view(b, n) + \
+            (torch.arange(b * n, device=self.device) * (steps + 1)).view(b, n)
+        return eps[rows * (steps + 1) + win.offset], eps[final]
+
+    def _state_errors_stepwise(self, dense: torch.Tensor, lengths: np.ndarray) -> torch.Tensor:
+        """_state_errors' recursion as torch steps, each over the windows still that long
+        (longest first): ε (W, steps + 1, S, out) from Δ (W, steps + 1, out)."""
+        f, (rows, width, out) = self._filter, dense.shape
+        order = np.argsort(-lengths, kind="stable")
+        still = (lengths[order][None] > np.arange(width - 1)[:, None]).sum(axis=1)
+        back = torch.as_tensor(np.argsort(order, kind="stable"), device=self.device)
+        dense = dense[torch.as_tensor(order, device=self.device)]
+        eps = torch.zeros(rows, width, f.size, out, device=self.device)
+        source, coef = self._transition
+        for k, m in enumerate(still.tolist()):
+            now = eps[:m, k]
+            e = dense[:m, k] - (now * f.C[:, None]).sum(1)
+            eps[:m, k + 1] = now[:, source] * coef[:, None] + f.B[:, None] * e[:, None]
+        return eps[back]
 
     def _shift_state(self, x: torch.Tensor, err: torch.Tensor) -> torch.Tensor:
         """Inputs x̃ with their noise-state features moved by err (…, S, out)."""
