@@ -193,11 +193,7 @@ def test_the_actor_critic_never_reads_the_noise_state():
     w1 = agent.nets.layout.views(agent.nets.params)[0]
     env_dim, h = trainer.env.obs_dim, agent.nets.layout.n_hidden
     assert (w1[:, env_dim:, :h] == 0).all() and (w1[:, env_dim:, h:] != 0).all()
-    assert agent._inv_var == pytest.approx(3 / SIGMA_OF(cfg) ** 2)
-
-
-def SIGMA_OF(cfg):  # noqa: N802 - reads as the σ of that configuration
-    return effective_setup(cfg).setup.sigma
+    assert agent._inv_var == pytest.approx(3 / effective_setup(cfg).setup.sigma ** 2)
 
 
 def test_pink_noise_is_refused_with_the_reason():

@@ -89,25 +89,27 @@ class BatchedActorCritic:
         """One update from (s, a, r, s') of the last `act`; returns the TD errors (B,)."""
         td = np.empty(self.n_agents)
         slope = self._unit_slope if self._squash_slope is None else self._squash_slope
+        hidden_next = self.nets.critic_hidden(next_obs)  # for V(s') and the pathwise term
         pathwise = None if self._filter is None else \
             self.nets.gradient(self._obs, self._hidden,
-                               self._pathwise(next_obs, terminated) * slope).copy()
+                               self._pathwise(hidden_next, terminated) * slope).copy()
         gamma, decay, inv_var, step_size, bound, pullback_step = self.update_constants()
         kernels.actor_critic_update(
             self.nets.params, self.trace, self.nets.grad, f64(self._obs), self._hidden,
-            self._mean, self._value, f64(action), f64(reward), self.nets.value(next_obs),
+            self._mean, self._value, f64(action), f64(reward),
+            self.nets.critic_value(hidden_next),
             np.ascontiguousarray(terminated, dtype=np.bool_), gamma, decay, inv_var, slope,
             step_size, bound, pullback_step, *self.nets.dims, td)
         if pathwise is not None:  # the actor's part of it only
             self.nets.params += self._actor_step * pathwise
         return td
 
-    def _pathwise(self, next_obs: np.ndarray, terminated: np.ndarray) -> np.ndarray:
-        """(B, out): γ ∂V(s', z')/∂g at the step just taken. The next noise state
-        z' = A z + B (a − g(s) − C z) moves with the mean: ∂z'/∂g = −B."""
+    def _pathwise(self, hidden_next: np.ndarray, terminated: np.ndarray) -> np.ndarray:
+        """(B, out): γ ∂V(s', z')/∂g at the step just taken, from the critic's hidden units
+        at s' (B, 1, H). The next noise state z' = A z + B (a − g(s) − C z) moves with the
+        mean: ∂z'/∂g = −B."""
         first, b_vec, weight, _ = self.pathwise_constants()
-        h = self.nets.layout.n_hidden
-        hidden_c = self.nets._hidden_units(next_obs[:, None, :], h, h)[:, 0]
+        hidden_c = hidden_next[:, 0]
         du = np.empty((self.n_agents, self.nets.layout.n_out))
         kernels.state_slope_rows(self.nets.params, hidden_c, *self.nets.dims, first, b_vec,
                                  weight * ~np.asarray(terminated, bool), du)

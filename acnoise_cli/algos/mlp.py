@@ -93,9 +93,16 @@ class ActorCriticNets:
 
     def value(self, x: np.ndarray) -> np.ndarray:
         """V (B,) at states x (B, in), computing only the critic's hidden units."""
+        return self.critic_value(self.critic_hidden(x))
+
+    def critic_hidden(self, x: np.ndarray) -> np.ndarray:
+        """The critic's hidden units (B, 1, H) at states x (B, in)."""
         h = self.dims[1]
-        hidden_c = self._hidden_units(x[:, None, :], h, h)
-        value = np.empty((x.shape[0], 1))
+        return self._hidden_units(x[:, None, :], h, h)
+
+    def critic_value(self, hidden_c: np.ndarray) -> np.ndarray:
+        """V (B,) from the critic's hidden units (B, 1, H)."""
+        value = np.empty((hidden_c.shape[0], 1))
         kernels.critic_head_rows(self.params, hidden_c, *self.dims, value)
         return value[:, 0]
 
