@@ -17,7 +17,7 @@ from collections.abc import Iterable
 import gymnasium as gym
 import numpy as np
 
-from .noise import NoiseProcess
+from acnoise_cli.core.noise import NoiseProcess
 
 try:  # optional: only for SB3 users
     from stable_baselines3.common.noise import VectorizedActionNoise as _SB3Vectorized

@@ -21,7 +21,7 @@ import numpy as np
 import torch
 
 from acnoise_cli.algos.acer import BatchedACER
-from acnoise_cli.timescale import Setup
+from acnoise_cli.core.timescale import Setup
 
 SETUP = Setup(dt=0.02, gamma=0.99, lam=0.9, sigma=0.5, M=1, actor_lr=1e-4, critic_lr=1e-3)
 

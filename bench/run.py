@@ -6,7 +6,7 @@ Rows (all on Cart-Pole Swing-Up at δ = 0.01, the paper's fine setting):
 - the environment alone, 10 envs batched, random forces;
 - acnoise training (act + env step + actor-critic update + logging) for B = 1, 10, 32 seeds
   in one process, counted in agent-steps/s (one agent-step = one env step of one seed),
-  through the compiled many-steps loop (acnoise_cli/fused_loop.py) that training uses here,
+  through the compiled many-steps loop (acnoise_cli/train/fused_loop.py) that training uses here,
   and at B = 10 also through the generic one-call-per-step path, for comparison;
 - Stable-Baselines3 A2C on the same environment (gymnasium form, one env), env-steps/s;
 - one torch forward + backward of the same tiny MLP at batch 1, to show why the learner is
@@ -29,9 +29,11 @@ os.environ.setdefault("MUJOCO_GL", "disable")
 
 import numpy as np  # noqa: E402
 
-from acnoise_cli.config import compose_config, effective_setup  # noqa: E402
-from acnoise_cli.envs.cartpole import CartPoleSwingUpBatch, CartPoleSwingUpEnv  # noqa: E402
-from acnoise_cli.runner import DENSITIES, BatchTrainer, run_batch  # noqa: E402
+from acnoise_cli.config.compose import compose_config
+from acnoise_cli.config.specs import DENSITIES, resolve
+from acnoise_cli.envs.cartpole import CartPoleSwingUpBatch, CartPoleSwingUpEnv
+from acnoise_cli.train.jobs import run_batch
+from acnoise_cli.train.trainer import BatchTrainer
 
 DT = 0.01
 
@@ -55,14 +57,14 @@ def env_alone(n_envs: int = 10, steps: int = 20_000) -> float:
 
 def acnoise_training(n_seeds: int, episodes: int) -> float:
     cfg = compose_config([f"dt={DT}", "policy=autocorrelated"])
-    out = run_batch(cfg, effective_setup(cfg), list(range(n_seeds)), episodes)
+    out = run_batch(resolve(cfg), list(range(n_seeds)), episodes)
     return out.agent_steps / out.wall_s
 
 
 def acnoise_generic_step(n_seeds: int, episodes: int) -> float:
     """The same training through the generic one-step-per-call path (fused_loop off)."""
     cfg = compose_config([f"dt={DT}", "policy=autocorrelated"])
-    trainer = BatchTrainer(cfg, effective_setup(cfg), list(range(n_seeds)), episodes,
+    trainer = BatchTrainer(resolve(cfg), list(range(n_seeds)), episodes,
                            fused=False)
     start = time.perf_counter()
     while trainer.running:
@@ -99,7 +101,7 @@ def acer_cheetah(n_seeds: int, steps_per_seed: int, warmup: int = 1000,
     """(agent-steps/s, windows replayed/s) of ACER at Fig. 3a's preset, timed after its first
     `warmup` steps (learning starts there; the memory then holds more than a window)."""
     cfg = compose_config(["experiment=fig3a", *arm, "eval_episodes=0"])
-    trainer = BatchTrainer(cfg, effective_setup(cfg), list(range(n_seeds)), 10**6)
+    trainer = BatchTrainer(resolve(cfg), list(range(n_seeds)), 10**6)
     for _ in range(warmup):
         trainer.step()
     updates = trainer.agent.updates

@@ -19,7 +19,7 @@ import json
 
 import numpy as np
 
-from acnoise_cli.envs.servo import ServoWalkerBatch
+from acnoise_cli.envs.mujoco.servo import ServoWalkerBatch
 
 DT, DURATION, LIFT, RAMP_S = 0.03, 12.0, 0.02, 2.0
 # (actuator index, what it is) for the 7 numbers searched

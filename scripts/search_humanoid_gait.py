@@ -28,7 +28,7 @@ import time
 
 import numpy as np
 
-from acnoise_cli.envs.servo import ServoWalkerBatch
+from acnoise_cli.envs.mujoco.servo import ServoWalkerBatch
 
 DT = 0.03
 DURATION = 12.0

@@ -14,6 +14,8 @@ os.environ.setdefault("MUJOCO_GL", "disable")  # nothing renders; no display nee
 # the real stderr, it is never closed.
 import absl.logging  # noqa: E402
 
+from acnoise_cli.config.specs import resolve
+
 absl.logging.get_absl_handler().python_handler.stream = sys.__stderr__
 
 
@@ -59,18 +61,18 @@ def assert_resume_is_bit_identical(tmp_path):
     continues exactly as the uninterrupted run: same episode returns, same final weights."""
     import numpy as np
 
-    from acnoise_cli import snapshot
-    from acnoise_cli.config import compose_config, effective_setup
-    from acnoise_cli.runner import BatchTrainer
+    from acnoise_cli.config.compose import compose_config
+    from acnoise_cli.store import snapshot
+    from acnoise_cli.train.trainer import BatchTrainer
 
     def check(overrides: list[str], steps: int) -> None:
         cfg = compose_config(overrides)
-        eff = effective_setup(cfg)
-        whole = BatchTrainer(cfg, eff, [0, 1], episodes=3)
+        spec = resolve(cfg)
+        whole = BatchTrainer(spec, [0, 1], episodes=3)
         for _ in range(steps):
             whole.step()
         snapshot.save(tmp_path / "ckpt.npz", whole.checkpointed(), {"seeds": [0, 1]})
-        resumed = BatchTrainer(cfg, eff, [0, 1], episodes=3)
+        resumed = BatchTrainer(spec, [0, 1], episodes=3)
         snapshot.restore(resumed.checkpointed(), *snapshot.load(tmp_path / "ckpt.npz")[:2])
         while whole.running:
             whole.step()

@@ -7,9 +7,10 @@ import torch
 
 from acnoise_cli.algos.acer import BatchedACER
 from acnoise_cli.algos.replay import ReplayMemory, geometric
-from acnoise_cli.config import compose_config, effective_setup
-from acnoise_cli.runner import run_batch
-from acnoise_cli.timescale import Setup
+from acnoise_cli.config.compose import compose_config
+from acnoise_cli.config.specs import resolve
+from acnoise_cli.core.timescale import Setup
+from acnoise_cli.train.jobs import run_batch
 
 SETUP = Setup(dt=0.1, gamma=0.9, lam=0.8, sigma=1.0, M=1, actor_lr=0.01, critic_lr=0.01)
 
@@ -136,16 +137,16 @@ def test_the_hand_written_direction_is_the_gradient_of_the_objective():
 def test_seed_k_of_a_batch_equals_seed_k_alone_bit_for_bit():
     cfg = compose_config(["algo=acer", "dt=0.1", "algo.memory=500", "algo.learning_starts=50",
                           "algo.batch_windows=8"])
-    eff = effective_setup(cfg)
-    batch = run_batch(cfg, eff, list(range(10)), episodes=2)  # a full Fig. 3 arm's batch
-    alone = run_batch(cfg, eff, [9], episodes=2)
+    spec = resolve(cfg)
+    batch = run_batch(spec, list(range(10)), episodes=2)  # a full Fig. 3 arm's batch
+    alone = run_batch(spec, [9], episodes=2)
     assert batch.returns[9] == alone.returns[0] and batch.returns[8] != batch.returns[9]
 
 
 def test_acer_trains_half_cheetah():
     cheetah = compose_config(["algo=acer", "task=half_cheetah", "policy=white",
                               "task.env.duration=0.2", "algo.learning_starts=5"])
-    out = run_batch(cheetah, effective_setup(cheetah), [0, 1], episodes=2)
+    out = run_batch(resolve(cheetah), [0, 1], episodes=2)
     assert all(len(r) == 2 for r in out.returns)
 
 
@@ -249,11 +250,11 @@ def test_cuda_without_a_gpu_is_a_clear_error():
 
 
 def trained(overrides: list[str], steps: int):
-    from acnoise_cli.runner import BatchTrainer
+    from acnoise_cli.train.trainer import BatchTrainer
 
     cfg = compose_config(["algo=acer", "dt=0.1", "algo.memory=500", "algo.learning_starts=20",
                           "algo.batch_windows=8", *overrides])
-    trainer = BatchTrainer(cfg, effective_setup(cfg), [0, 1], episodes=3)
+    trainer = BatchTrainer(resolve(cfg), [0, 1], episodes=3)
     for _ in range(steps):
         trainer.step()
     return trainer
@@ -291,7 +292,7 @@ def test_a_conditioning_agent_is_evaluated_on_its_observations_alone():
     cfg = compose_config(["algo=acer", "dt=0.1", "algo.memory=500", "policy=autocorrelated",
                           "policy.M=3", "algo.density=conditional", "eval_episodes=2",
                           "algo.batch_windows=8"])
-    out = run_batch(cfg, effective_setup(cfg), [0, 1], episodes=2)
+    out = run_batch(resolve(cfg), [0, 1], episodes=2)
     assert [len(rows) for rows in out.evaluation] == [2, 2]
 
 

@@ -5,9 +5,10 @@ import pytest
 
 from acnoise_cli.algos.actor_critic import BatchedActorCritic
 from acnoise_cli.algos.mlp import ActorCriticNets, Layout, init_params
-from acnoise_cli.config import compose_config, effective_setup
-from acnoise_cli.runner import run_batch
-from acnoise_cli.timescale import Setup
+from acnoise_cli.config.compose import compose_config
+from acnoise_cli.config.specs import resolve
+from acnoise_cli.core.timescale import Setup
+from acnoise_cli.train.jobs import run_batch
 
 SETUP = Setup(dt=0.1, gamma=0.95, lam=0.5, sigma=2.0, M=1, actor_lr=0.003, critic_lr=0.003)
 
@@ -74,9 +75,9 @@ def test_step_sizes_and_traces_follow_the_setup():
 @pytest.mark.parametrize("policy", ["autocorrelated", "white", "ou", "ar1", "pink"])
 def test_seed_k_of_a_batch_equals_seed_k_alone(policy):
     cfg = compose_config([f"policy={policy}", "dt=0.05"])
-    eff = effective_setup(cfg)
-    batch = run_batch(cfg, eff, list(range(10)), episodes=2)  # a full Fig. 3 arm's batch
-    alone = run_batch(cfg, eff, [9], episodes=2)
+    spec = resolve(cfg)
+    batch = run_batch(spec, list(range(10)), episodes=2)  # a full Fig. 3 arm's batch
+    alone = run_batch(spec, [9], episodes=2)
     assert batch.returns[9] == alone.returns[0]
     assert batch.returns[8] != batch.returns[9]  # different seeds, different numbers
     assert all(len(r) == 2 for r in batch.returns)
@@ -84,8 +85,8 @@ def test_seed_k_of_a_batch_equals_seed_k_alone(policy):
 
 def test_same_seed_twice_is_identical():
     cfg = compose_config(["dt=0.1"])
-    eff = effective_setup(cfg)
-    assert run_batch(cfg, eff, [0, 1], 3).returns == run_batch(cfg, eff, [0, 1], 3).returns
+    spec = resolve(cfg)
+    assert run_batch(spec, [0, 1], 3).returns == run_batch(spec, [0, 1], 3).returns
 
 
 def test_compiled_tanh_is_within_two_ulp_and_keeps_nan_inf_and_sign():

@@ -8,7 +8,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 from acnoise_cli.adapters import NoisyActions, SB3ActionNoise
-from acnoise_cli.noise import MovingAverageNoise, make_noise
+from acnoise_cli.core.noise import MovingAverageNoise, make_noise
 
 
 class Recording(SB3ActionNoise):

@@ -5,7 +5,7 @@ import pandas as pd
 import pytest
 from scipy import stats
 
-from acnoise_cli.aggregate import (
+from acnoise_cli.analysis.aggregate import (
     block_means,
     bootstrap_ci,
     episodes_to_threshold,

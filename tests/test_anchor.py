@@ -19,6 +19,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from acnoise_cli.config.specs import resolve
+
 ROOT = Path(__file__).resolve().parent.parent
 ANCHOR = Path(__file__).with_name("anchor.json")
 PINNED = ("numpy", "numba", "torch", "scipy", "gymnasium", "mujoco")
@@ -36,11 +38,11 @@ def _pins() -> dict[str, str]:
 
 
 def _returns_digest(overrides: list[str], seeds: list[int], episodes: int) -> str:
-    from acnoise_cli.config import compose_config, effective_setup
-    from acnoise_cli.runner import run_batch
+    from acnoise_cli.config.compose import compose_config
+    from acnoise_cli.train.jobs import run_batch
 
     cfg = compose_config([*overrides, "eval_episodes=0"])
-    out = run_batch(cfg, effective_setup(cfg), seeds, episodes)
+    out = run_batch(resolve(cfg), seeds, episodes)
     return hashlib.sha256(np.asarray(out.returns, dtype=np.float64).tobytes()).hexdigest()
 
 

@@ -128,7 +128,7 @@ def test_config_of_an_unknown_arm_is_one_line(cli):
 
 
 def test_off_a_terminal_progress_is_a_plain_line_per_arm(capsys):
-    from acnoise_cli.console import console, parallel_progress
+    from acnoise_cli.cli.console import console, parallel_progress
 
     assert not console.is_terminal  # pytest captures stderr
     with parallel_progress(["a", "b"], [4, 2], interval_s=0.0) as on_episodes:

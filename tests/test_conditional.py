@@ -9,11 +9,13 @@ from scipy import stats
 
 from acnoise_cli.algos.acer import BatchedACER
 from acnoise_cli.algos.actor_critic import BatchedActorCritic
-from acnoise_cli.conditioning import NoiseConditioning
-from acnoise_cli.config import compose_config, effective_setup
-from acnoise_cli.noise import make_noise
-from acnoise_cli.runner import run_batch
-from acnoise_cli.timescale import Setup
+from acnoise_cli.algos.conditioning import NoiseConditioning
+from acnoise_cli.config.compose import compose_config
+from acnoise_cli.config.effective import effective_setup
+from acnoise_cli.config.specs import resolve
+from acnoise_cli.core.noise import make_noise
+from acnoise_cli.core.timescale import Setup
+from acnoise_cli.train.jobs import run_batch
 
 NOISES = [("moving_average", {"M": 3}), ("moving_average", {"M": 5}),
           ("ar1", {"alpha": 0.6}), ("ou", {"theta": 4.0, "dt": 0.05})]
@@ -178,7 +180,7 @@ def trained(algo, density, policy, episodes=3):
     cfg = compose_config([f"algo={algo}", "dt=0.1", f"algo.density={density}", *policy,
                           *(["algo.memory=500", "algo.learning_starts=20",
                              "algo.batch_windows=8"] if algo == "acer" else [])])
-    return run_batch(cfg, effective_setup(cfg), [0, 1], episodes)
+    return run_batch(resolve(cfg), [0, 1], episodes)
 
 
 @pytest.mark.parametrize("algo", ["acer", "actor_critic"])
@@ -199,11 +201,11 @@ def test_both_learners_train_under_the_conditional_density(algo, policy):
 
 
 def test_the_actor_critic_never_reads_the_noise_state():
-    from acnoise_cli.runner import BatchTrainer
+    from acnoise_cli.train.trainer import BatchTrainer
 
     cfg = compose_config(["dt=0.1", "algo.density=conditional", "policy=autocorrelated",
                           "policy.M=3"])
-    trainer = BatchTrainer(cfg, effective_setup(cfg), [0, 1], episodes=2)
+    trainer = BatchTrainer(resolve(cfg), [0, 1], episodes=2)
     for _ in range(300):
         trainer.step()
     agent = trainer.agent
@@ -215,14 +217,14 @@ def test_the_actor_critic_never_reads_the_noise_state():
 
 
 def test_pink_noise_is_refused_with_the_reason():
-    from acnoise_cli.errors import UserError
+    from acnoise_cli.core.errors import UserError
 
     with pytest.raises(UserError, match="no finite state"):
         trained("acer", "conditional", ["policy=pink"])
 
 
 def test_an_unknown_density_is_one_clear_error():
-    from acnoise_cli.errors import UserError
+    from acnoise_cli.core.errors import UserError
 
     with pytest.raises(UserError, match="algo.density='joint' is invalid; valid: marginal"):
         trained("acer", "joint", ["policy=white"])
@@ -232,9 +234,9 @@ def test_a_seed_alone_equals_the_same_seed_in_a_batch_bit_for_bit():
     cfg = compose_config(["algo=acer", "dt=0.1", "algo.memory=500", "algo.learning_starts=50",
                           "algo.batch_windows=8", "algo.density=conditional",
                           "policy=autocorrelated", "policy.M=3"])
-    eff = effective_setup(cfg)
-    batch = run_batch(cfg, eff, list(range(6)), episodes=2)
-    alone = run_batch(cfg, eff, [5], episodes=2)
+    spec = resolve(cfg)
+    batch = run_batch(spec, list(range(6)), episodes=2)
+    alone = run_batch(spec, [5], episodes=2)
     assert batch.returns[5] == alone.returns[0] and batch.returns[4] != batch.returns[5]
 
 
@@ -247,7 +249,7 @@ def test_the_compiled_and_the_stepwise_state_recursions_agree(kind, params):
     steps = int(win.lengths.max())
     dense = torch.randn(b * n, steps + 1, ACTION_DIM, generator=torch.Generator().manual_seed(5))
     compiled = torch.zeros(b * n, steps + 1, agent._filter.size, ACTION_DIM)
-    from acnoise_cli.algos.acer import _window_state_errors
+    from acnoise_cli.algos.acer_conditional import _window_state_errors
 
     f, (source, coef) = agent._filter, agent._transition
     _window_state_errors(dense.numpy(), win.lengths.ravel(), source.numpy(), coef.numpy(),

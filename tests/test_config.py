@@ -5,16 +5,10 @@ import math
 import pytest
 import yaml
 
-from acnoise_cli.config import (
-    GROUPS,
-    budget_episodes,
-    compose_config,
-    effective_setup,
-    group_options,
-    seed_list,
-)
-from acnoise_cli.errors import UserError
-from acnoise_cli.reproduce import arm_overrides
+from acnoise_cli.config.compose import GROUPS, compose_config, group_options
+from acnoise_cli.config.effective import budget_episodes, effective_setup, seed_list
+from acnoise_cli.core.errors import UserError
+from acnoise_cli.experiments.panels import arm_overrides
 
 # Presets that take the user's env: they resolve once it is named, and say so until then.
 USER_ENV = {"task=gym": ["task.env_id=Hopper-v5", "task.reference.dt=0.008"],

@@ -2,16 +2,18 @@
 
 import pytest
 
-from acnoise_cli.config import compose_config, effective_setup
-from acnoise_cli.runner import run_batch
+from acnoise_cli.config.compose import compose_config
+from acnoise_cli.config.effective import effective_setup
+from acnoise_cli.config.specs import resolve
+from acnoise_cli.train.jobs import run_batch
 
 
 @pytest.mark.parametrize("task", ["dmc_cartpole_swingup", "dmc_cheetah_run"])
 def test_trains_and_seed_k_of_a_batch_equals_seed_k_alone(task):
     cfg = compose_config([f"task={task}", "policy=white", "task.env.duration=0.4"])
     eff = effective_setup(cfg)
-    batch = run_batch(cfg, eff, [3, 4], episodes=2)
-    alone = run_batch(cfg, eff, [4], episodes=2)
+    batch = run_batch(resolve(cfg), [3, 4], episodes=2)
+    alone = run_batch(resolve(cfg), [4], episodes=2)
     assert batch.returns[1] == alone.returns[0] and len(batch.returns[0]) == 2
     assert all(0.0 <= r <= 0.4 / eff.setup.dt * eff.setup.reward_factor + 1e-9
                for rs in batch.returns for r in rs)  # dm rewards are in [0, 1] per step

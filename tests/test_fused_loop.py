@@ -3,13 +3,14 @@
 import numpy as np
 import pytest
 
-from acnoise_cli.config import compose_config, effective_setup
-from acnoise_cli.runner import BatchTrainer
+from acnoise_cli.config.compose import compose_config
+from acnoise_cli.config.specs import resolve
+from acnoise_cli.train.trainer import BatchTrainer
 
 
 def trainer(overrides, seeds=(0, 1, 2), episodes=4, fused=True):
     cfg = compose_config(list(overrides))
-    return BatchTrainer(cfg, effective_setup(cfg), list(seeds), episodes, fused=fused)
+    return BatchTrainer(resolve(cfg), list(seeds), episodes, fused=fused)
 
 
 def run(t, limit=1 << 30):

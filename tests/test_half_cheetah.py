@@ -3,9 +3,11 @@
 import numpy as np
 import pytest
 
-from acnoise_cli.config import compose_config, effective_setup
-from acnoise_cli.envs.gym_batch import GymBatch, frame_skip_for
-from acnoise_cli.runner import run_batch
+from acnoise_cli.config.compose import compose_config
+from acnoise_cli.config.effective import effective_setup
+from acnoise_cli.config.specs import resolve
+from acnoise_cli.envs.mujoco.gym import GymBatch, frame_skip_for
+from acnoise_cli.train.jobs import run_batch
 
 
 def test_frame_skip_from_dt_and_bad_dt():
@@ -31,8 +33,8 @@ def test_train_half_cheetah_smoke_and_seed_independence():
     eff = effective_setup(cfg)
     assert (eff.setup.dt, eff.setup.sigma) == (0.02, 0.5)
     cfg = compose_config(["task=half_cheetah", "policy=white", "task.env.duration=0.4"])
-    batch = run_batch(cfg, effective_setup(cfg), [3, 4], episodes=2)
-    alone = run_batch(cfg, effective_setup(cfg), [4], episodes=2)
+    batch = run_batch(resolve(cfg), [3, 4], episodes=2)
+    alone = run_batch(resolve(cfg), [4], episodes=2)
     assert batch.returns[1] == alone.returns[0] and len(batch.returns[0]) == 2
 
 

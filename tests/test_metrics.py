@@ -5,13 +5,13 @@ import math
 import numpy as np
 import pytest
 
-from acnoise_cli.metrics import (
+from acnoise_cli.core.metrics import (
     episode_metrics,
     high_freq_power_fraction,
     mean_sq_increment,
     mean_sq_jerk,
 )
-from acnoise_cli.noise import MovingAverageNoise
+from acnoise_cli.core.noise import MovingAverageNoise
 
 
 def noise_run(M, sigma=2.0, steps=20_000, seed=0):
@@ -53,7 +53,7 @@ def test_short_episodes_give_zeros_not_errors():
 
 
 def test_actuator_load():
-    from acnoise_cli.metrics import actuator_load
+    from acnoise_cli.core.metrics import actuator_load
 
     forces = np.array([[10.0], [-10.0], [5.0], [0.0]])
     load = actuator_load(forces, 10.0)

@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from acnoise_cli.noise import (
+from acnoise_cli.core.noise import (
     NOISE_KINDS,
     AR1Noise,
     ColoredNoise,

@@ -114,7 +114,8 @@ def test_plot_redraws_with_iqm_over_simulated_time(cli, tmp_path):
 
 
 def test_a_long_arm_is_split_by_seeds_over_idle_workers():
-    from acnoise_cli.reproduce import build_panel, expected_cost, schedule
+    from acnoise_cli.experiments.panels import build_panel
+    from acnoise_cli.experiments.schedule import expected_cost, schedule
 
     arms = build_panel("fig3b", ["profile=paper"]).arms
     fine, white = arms["autocorrelated"], arms["white"]
@@ -130,7 +131,7 @@ def test_split_arms_give_the_same_numbers_as_one_process(cli, tmp_path):
     assert cli(*args, "--workers", "1", f"results_dir={tmp_path / 'one'}")[0] == 0
     code, _, err = cli(*args, "--workers", "3", f"results_dir={tmp_path / 'three'}")
     assert code == 0, err
-    from acnoise_cli.results import load
+    from acnoise_cli.store.load import load
 
     one, three = (load(tmp_path / d).sort_values(["dt", "seed", "episode"])["return"]
                   .to_numpy() for d in ("one", "three"))

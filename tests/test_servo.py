@@ -4,11 +4,13 @@ import numpy as np
 import pytest
 from omegaconf import OmegaConf
 
-from acnoise_cli.config import compose_config, effective_setup
+from acnoise_cli.config.compose import compose_config
+from acnoise_cli.config.effective import effective_setup
+from acnoise_cli.config.specs import resolve, task_spec
+from acnoise_cli.core.errors import UserError
 from acnoise_cli.envs import make_batch_env
-from acnoise_cli.envs.servo import ACTION_SCALE, SATURATION_ERROR, ServoWalkerBatch
-from acnoise_cli.errors import UserError
-from acnoise_cli.runner import run_batch
+from acnoise_cli.envs.mujoco.servo import ACTION_SCALE, SATURATION_ERROR, ServoWalkerBatch
+from acnoise_cli.train.jobs import run_batch
 
 
 def _walker_gait():
@@ -125,7 +127,7 @@ def test_the_gait_set_point_and_phase_inputs_follow_the_formula():
 def test_the_gait_played_open_loop_walks_forward():
     cfg = compose_config(["task=walker_gait"])
     assert cfg.task.name == "walker" and len(cfg.task.obs_scale) == 20
-    env = make_batch_env(cfg.task, effective_setup(cfg).setup,
+    env = make_batch_env(task_spec(cfg.task), effective_setup(cfg).setup,
                          [np.random.default_rng(k) for k in range(3)])
     env.reset()
     x0 = np.array([d.xpos[env._torso, 0] for d in env.datas])
@@ -146,7 +148,7 @@ def test_bad_gaits_are_clear_errors():
             ("+task.env.gait.speed=1", "gait has keys")]:
         cfg = compose_config(["task=walker_gait", override])
         with pytest.raises(UserError, match=message):
-            make_batch_env(cfg.task, setup, rng)
+            make_batch_env(task_spec(cfg.task), setup, rng)
 
 
 def test_the_humanoid_stands_with_a_zero_action():
@@ -171,7 +173,8 @@ def test_the_humanoid_stands_with_a_zero_action():
 @pytest.mark.parametrize("task, inputs", [("walker", 18), ("humanoid", 52)])
 def test_walker_and_humanoid_have_no_gait(task, inputs):
     cfg = compose_config([f"task={task}"])
-    env = make_batch_env(cfg.task, effective_setup(cfg).setup, [np.random.default_rng(0)])
+    env = make_batch_env(task_spec(cfg.task), effective_setup(cfg).setup,
+                         [np.random.default_rng(0)])
     assert env.gait is None and env.obs_dim == len(cfg.task.obs_scale) == inputs
 
 
@@ -181,8 +184,8 @@ def test_train_smoke_and_seed_independence(task):
                           "task.env.duration=0.6"])
     eff = effective_setup(cfg)
     assert (eff.setup.dt, eff.setup.sigma) == (0.03, 0.05)
-    batch = run_batch(cfg, eff, [3, 4], episodes=2)
-    alone = run_batch(cfg, eff, [4], episodes=2)
+    batch = run_batch(resolve(cfg), [3, 4], episodes=2)
+    alone = run_batch(resolve(cfg), [4], episodes=2)
     assert batch.returns[1] == alone.returns[0] and len(batch.returns[0]) == 2
 
 
@@ -196,12 +199,12 @@ def test_resume_from_a_checkpoint_is_bit_identical(assert_resume_is_bit_identica
 def test_the_primitive_baseline_is_the_gait_alone_from_starts_of_its_own(tmp_path):
     """baseline.csv's episodes are the gait played with a zero correction from each seed's
     own [seed, 3] stream, whatever the training did before them."""
-    from acnoise_cli.evaluation import open_loop
-    from acnoise_cli.runner import BatchTrainer
+    from acnoise_cli.train.evaluation import open_loop
+    from acnoise_cli.train.trainer import BatchTrainer
 
     cfg = compose_config(["task=walker_gait", "profile=smoke", "seeds=2", "eval_episodes=2"])
-    eff = effective_setup(cfg)
-    trainer = BatchTrainer(cfg, eff, [4, 7], episodes=2)
+    spec = resolve(cfg)
+    trainer = BatchTrainer(spec, [4, 7], episodes=2)
     while trainer.running:
         trainer.step()
     rows = open_loop(trainer, 2)
@@ -224,9 +227,9 @@ def test_the_primitive_baseline_is_the_gait_alone_from_starts_of_its_own(tmp_pat
 
 
 def test_tasks_without_a_primitive_have_no_baseline():
-    from acnoise_cli.evaluation import open_loop
-    from acnoise_cli.runner import BatchTrainer
+    from acnoise_cli.train.evaluation import open_loop
+    from acnoise_cli.train.trainer import BatchTrainer
 
     cfg = compose_config(["task=walker", "profile=smoke"])
-    trainer = BatchTrainer(cfg, effective_setup(cfg), [0], episodes=1)
+    trainer = BatchTrainer(resolve(cfg), [0], episodes=1)
     assert open_loop(trainer, 1) is None

@@ -6,8 +6,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from acnoise_cli.aggregate import bootstrap_ci, episodes_to_threshold, final_scores
-from acnoise_cli.results import load, load_evaluations
+from acnoise_cli.analysis.aggregate import bootstrap_ci, episodes_to_threshold, final_scores
+from acnoise_cli.config.specs import resolve
+from acnoise_cli.store.load import load, load_evaluations
 
 pytestmark = pytest.mark.slow
 
@@ -118,11 +119,11 @@ def _ci(values):
 
 def _noise_only_returns(arm_overrides, episodes):
     """Per seed: mean return of the initial policy with learning off (its noise alone)."""
-    from acnoise_cli.config import compose_config, effective_setup
-    from acnoise_cli.runner import run_batch
+    from acnoise_cli.config.compose import compose_config
+    from acnoise_cli.train.jobs import run_batch
 
     cfg = compose_config([*arm_overrides, "algo.updates_per_step=0"])
-    out = run_batch(cfg, effective_setup(cfg), list(range(10)), episodes)
+    out = run_batch(resolve(cfg), list(range(10)), episodes)
     return [float(np.mean(r)) for r in out.returns]
 
 
@@ -135,7 +136,7 @@ def test_half_cheetah_both_arms_learn_to_run_in_50_episodes(cli, tmp_path, arm):
     the same initial policy with learning switched off (whose return is its noise's cost),
     and wholly above 0, where running forward starts to pay for the control cost.
     """
-    from acnoise_cli.reproduce import arm_overrides
+    from acnoise_cli.experiments.panels import arm_overrides
 
     overrides = arm_overrides("fig3a", arm, [])
     code, _, err = cli("train", *overrides, "episodes=50", f"results_dir={tmp_path}")
@@ -160,9 +161,9 @@ def test_walker_learns_to_stay_up_longer_on_the_quick_profile(cli, tmp_path):
     untrained (211 [106, 318]), and this failed.
     """
     arm = "white"
-    from acnoise_cli.config import compose_config, effective_setup
-    from acnoise_cli.reproduce import arm_overrides
-    from acnoise_cli.runner import BatchTrainer
+    from acnoise_cli.config.compose import compose_config
+    from acnoise_cli.experiments.panels import arm_overrides
+    from acnoise_cli.train.trainer import BatchTrainer
 
     overrides = arm_overrides("fig3c", arm, ["task=walker"])
     code, _, err = cli("train", *overrides, "profile=quick", f"results_dir={tmp_path}")
@@ -171,7 +172,7 @@ def test_walker_learns_to_stay_up_longer_on_the_quick_profile(cli, tmp_path):
     assert (frame["status"] == "finished").all() and frame["seed"].nunique() == 10
     trained = _ci(final_scores(frame, value="length"))
     cfg = compose_config([*overrides, "algo.updates_per_step=0"])
-    untrained = BatchTrainer(cfg, effective_setup(cfg), list(range(10)), episodes=5)
+    untrained = BatchTrainer(resolve(cfg), list(range(10)), episodes=5)
     lengths = [[] for _ in range(10)]
     while untrained.running:
         untrained.step(lambda k, row: lengths[k].append(row["length"]))
@@ -193,8 +194,8 @@ def test_gait_walker_still_walks_after_training_regression_guard(cli, tmp_path, 
     alone walks 0.767 m/s): this guards that the learned correction keeps it so, which
     slower critics did not (86 % of training episodes falling at critic step 1e-3).
     """
-    from acnoise_cli.config import compose_config
-    from acnoise_cli.reproduce import arm_overrides
+    from acnoise_cli.config.compose import compose_config
+    from acnoise_cli.experiments.panels import arm_overrides
 
     bonus = compose_config(["experiment=fig3c_gait"]).task.env.alive_bonus
 

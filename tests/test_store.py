@@ -13,9 +13,10 @@ import pandas as pd
 import pytest
 import yaml
 
-from acnoise_cli import snapshot
-from acnoise_cli.errors import UserError
-from acnoise_cli.results import load, seed_locks
+from acnoise_cli.core.errors import UserError
+from acnoise_cli.store import snapshot
+from acnoise_cli.store.load import load
+from acnoise_cli.store.locks import seed_locks
 
 # Long enough (~1 s of training) that a kill 0.2 s after the first checkpoint finds it running.
 BASE = ["train", "dt=0.1", "seeds=2"]
@@ -173,7 +174,7 @@ def test_a_different_budget_is_a_different_run(cli, tmp_path):
 
 
 def test_a_full_disk_is_a_clear_error_and_the_rerun_resumes(cli, tmp_path, monkeypatch):
-    from acnoise_cli.results import SeedRun
+    from acnoise_cli.store.results import SeedRun
 
     original = SeedRun.append_episode
     calls = {"n": 0}
@@ -196,7 +197,7 @@ def test_a_full_disk_is_a_clear_error_and_the_rerun_resumes(cli, tmp_path, monke
 
 
 def test_checkpoints_wait_for_checkpoint_seconds(tmp_path):
-    from acnoise_cli.runner import CheckpointRule
+    from acnoise_cli.train.checkpoints import CheckpointRule
 
     rule = CheckpointRule(tmp_path / "c.npz", every=100, seconds=60.0)
     assert rule.limit(250) == 50 and not rule.due(300, since_last=59.0)
@@ -217,7 +218,7 @@ def _fake_seed(config_dir: Path, seed: int, status: str, episodes: int, task: st
 def test_runs_table_keeps_one_line_per_run_at_80_columns(tmp_path):
     from rich.console import Console
 
-    from acnoise_cli.console import runs_table
+    from acnoise_cli.cli.console import runs_table
 
     for k, task in enumerate(("dmc_cheetah_run", "half_cheetah", "walker_gait")):
         config_dir = tmp_path / "runs" / f"{task}-autocorrelated-dt0.005-{k}bcdef12"
@@ -278,7 +279,7 @@ def test_a_checkpoint_whose_contents_changed_fails_its_checksum(tmp_path):
 
 
 def test_an_atomic_write_that_fails_leaves_the_old_file_and_no_temp_file(tmp_path, monkeypatch):
-    from acnoise_cli.results import atomic_write_text
+    from acnoise_cli.store.files import atomic_write_text
 
     target = tmp_path / "meta.json"
     atomic_write_text(target, "old")
@@ -332,8 +333,9 @@ def test_settings_added_later_leave_existing_run_names_alone():
     """policy.correlation_time_s and policy.power, while null, are out of the hash: a store
     written before they existed keeps its names, so its runs are reused and resumed (the
     names below are those of commit fb44f00)."""
-    from acnoise_cli.config import budget_episodes, compose_config, target_dt
-    from acnoise_cli.results import config_dir
+    from acnoise_cli.config.compose import compose_config
+    from acnoise_cli.config.effective import budget_episodes, target_dt
+    from acnoise_cli.config.store_names import config_dir
 
     names = []
     for overrides in (["task=cartpole"], ["task=half_cheetah", "policy=white"],

@@ -3,7 +3,7 @@
 import pandas as pd
 from scipy import stats
 
-from acnoise_cli.theory import Check
+from acnoise_cli.analysis.theory import Check
 
 
 def test_check_theory_runs_and_every_formula_holds(cli, tmp_path):

@@ -6,9 +6,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from acnoise_cli.episode_stats import EpisodeStats
-from acnoise_cli.metrics import AX12, ServoThermal, servo_temperature, temperature_rise
-from acnoise_cli.results import EPISODE_COLUMNS, LATER_COLUMNS, load
+from acnoise_cli.core.columns import EPISODE_COLUMNS, LATER_COLUMNS
+from acnoise_cli.core.metrics import AX12, ServoThermal, servo_temperature, temperature_rise
+from acnoise_cli.store.load import load
+from acnoise_cli.train.episode_stats import EpisodeStats
 
 SERVO = ServoThermal(thermal_resistance_k_per_w=40.0, time_constant_s=100.0)
 
@@ -92,7 +93,7 @@ def _seed_with(seed_dir, seed, speeds, fell):
 
 
 def test_the_summary_sets_the_trained_walk_against_the_primitive_alone(tmp_path):
-    from acnoise_cli.figure3 import _against_primitive, _primitive_line
+    from acnoise_cli.analysis.fig3 import _against_primitive, _primitive_line
 
     dirs, gains = [], [0.10, 0.30, 0.20, 0.25]
     for seed, gain in enumerate(gains):

@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from acnoise_cli.timescale import RescaleError, Setup, rescale
+from acnoise_cli.core.timescale import RescaleError, Setup, rescale
 
 CARTPOLE_REF = Setup(dt=0.1, gamma=0.95, lam=0.5, sigma=2.0, M=1, actor_lr=0.003, critic_lr=0.003)
 

@@ -6,7 +6,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from acnoise_cli.results import load
+from acnoise_cli.store.load import load
 
 
 def seed_dirs(root):

@@ -4,8 +4,8 @@ import numpy as np
 import pandas as pd
 from test_aggregate import saturating_runs, synthetic_runs
 
-from acnoise_cli.aggregate import final_by_seed, late_rise, paired_difference
-from acnoise_cli.figure3 import final_verdict
+from acnoise_cli.analysis.aggregate import final_by_seed, late_rise, paired_difference
+from acnoise_cli.analysis.fig3 import final_verdict
 
 
 def rows(white: pd.DataFrame, auto: pd.DataFrame) -> tuple[pd.Series, pd.Series]:

@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 from acnoise_cli.algos.acer import BatchedACER
-from acnoise_cli.conditioning import NoiseConditioning, Unconditioned
-from acnoise_cli.noise import make_noise
-from acnoise_cli.timescale import Setup
+from acnoise_cli.algos.conditioning import NoiseConditioning, Unconditioned
+from acnoise_cli.core.noise import make_noise
+from acnoise_cli.core.timescale import Setup
 
 pytestmark = pytest.mark.slow  # ~10 s per case here
 

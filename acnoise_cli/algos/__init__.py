@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from ..errors import UserError
-from .acer import BatchedACER
-from .actor_critic import BatchedActorCritic
+from acnoise_cli.algos.acer import BatchedACER
+from acnoise_cli.algos.actor_critic import BatchedActorCritic
+from acnoise_cli.core.errors import UserError
 
 ALGOS = {"actor_critic": BatchedActorCritic, "acer": BatchedACER}
 

@@ -23,26 +23,26 @@ spends no work on steps whose weight is small.
 
 The density is N(g(s), σ²I) whatever the noise process (paper Sec. III-B): the marginal law
 of each action. For autocorrelated noise it ignores that ξ_t shares terms with ξ_{t−1},
-whose effect s_t already shows (README: Algorithms). `critic_only_inputs`, `density_sigma`
-and `noise_filter` serve `algo.density=conditional` (`..conditioning`, docs/conditional.md):
+whose effect s_t already shows (docs/algorithms.md). `critic_only_inputs`, `density_sigma`
+and `noise_filter` serve `algo.density=conditional` (`algos.conditioning`, docs/conditional.md):
 the law of a window's actions given the noise state before it, and the pathwise term.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 from types import SimpleNamespace
 
 import numpy as np
 import torch
-from numba import njit
 
-from ..noise import StateFilter
-from ..timescale import Setup
-from .mlp import Layout, init_params
-from .replay import ReplayMemory, Windows
-from .torch_nets import Adam, TorchNets, keep_freed_memory, resolve_device
+from acnoise_cli.algos.acer_conditional import ConditionalDensity
+from acnoise_cli.algos.mlp import Layout, init_params
+from acnoise_cli.algos.replay import ReplayMemory, Windows
+from acnoise_cli.algos.torch_nets import Adam, TorchNets, keep_freed_memory, resolve_device
+from acnoise_cli.core.checks import require
+from acnoise_cli.core.noise import StateFilter
+from acnoise_cli.core.timescale import Setup
 
 _OUT_SCALE = 0.1  # output weights ~ U(±0.1/√H): the critic's, and the actor's by default
 _OPTIMIZERS = ("adam", "sgd")
@@ -50,49 +50,29 @@ _LENGTHS = ("geometric", "fixed")
 _TRUNCATIONS = ("hard", "soft")
 
 
-@njit(cache=True)
-def _window_state_errors(delta, lengths, source, coef, b_vec, c_vec, eps) -> None:
-    """eps (W, steps + 1, S, out) ← the state errors of each window (BatchedACER.
-    _state_errors), from delta (W, steps + 1, out) and the windows' lengths (W,)."""
-    n_state, out = eps.shape[2], eps.shape[3]
-    for w in range(delta.shape[0]):
-        for k in range(lengths[w]):
-            for o in range(out):
-                e = delta[w, k, o]
-                for s in range(n_state):
-                    e -= c_vec[s] * eps[w, k, s, o]
-                for s in range(n_state):
-                    eps[w, k + 1, s, o] = eps[w, k, source[s], o] * coef[s] + b_vec[s] * e
-
-
-def _check(ok: bool, message: str) -> None:
-    if not ok:
-        raise ValueError(message)
-
-
 def _validate(memory, window, batch_windows, updates_per_step, truncation, truncation_kind,
               window_lengths, optimizer, bound_penalty, learning_starts, actor_out_init,
               actor_warmup_steps, lam) -> None:
-    _check(window >= 1 and memory >= window,
+    require(window >= 1 and memory >= window,
            f"window={window}, memory={memory}: expected 1 ≤ window ≤ memory")
-    _check(batch_windows >= 1, f"batch_windows={batch_windows}: expected ≥ 1")
-    _check(updates_per_step >= 0 and math.isfinite(updates_per_step),
+    require(batch_windows >= 1, f"batch_windows={batch_windows}: expected ≥ 1")
+    require(updates_per_step >= 0 and math.isfinite(updates_per_step),
            f"updates_per_step={updates_per_step}: expected a finite number ≥ 0")
-    _check(truncation > 0 and math.isfinite(truncation),
+    require(truncation > 0 and math.isfinite(truncation),
            f"truncation={truncation}: expected a finite number > 0")
     for name, value, valid in (("truncation_kind", truncation_kind, _TRUNCATIONS),
                                ("window_lengths", window_lengths, _LENGTHS),
                                ("optimizer", optimizer, _OPTIMIZERS)):
-        _check(value in valid, f"{name}={value!r} is invalid; valid: {', '.join(valid)}")
-    _check(bound_penalty >= 0, f"bound_penalty={bound_penalty}: expected ≥ 0")
-    _check(learning_starts >= 0 and actor_warmup_steps >= 0 and actor_out_init >= 0,
+        require(value in valid, f"{name}={value!r} is invalid; valid: {', '.join(valid)}")
+    require(bound_penalty >= 0, f"bound_penalty={bound_penalty}: expected ≥ 0")
+    require(learning_starts >= 0 and actor_warmup_steps >= 0 and actor_out_init >= 0,
            f"learning_starts={learning_starts}, actor_warmup_steps={actor_warmup_steps}, "
            f"actor_out_init={actor_out_init}: expected all ≥ 0")
-    _check(window_lengths == "fixed" or 0 <= lam < 1,
+    require(window_lengths == "fixed" or 0 <= lam < 1,
            f"window_lengths=geometric needs 0 ≤ λ < 1 (λ = {lam})")
 
 
-class BatchedACER:
+class BatchedACER(ConditionalDensity):
     """B agents' actor g(s; θ) and critic V(s; w), learning from their own replay memories."""
 
     def __init__(self, obs_dim: int, action_dim: int, setup: Setup,
@@ -108,14 +88,14 @@ class BatchedACER:
         """critic_only_inputs: the last n of obs_dim inputs feed only the critic (the actor's
         weights from them stay 0); density_sigma: the std of N(g(s), ·) in the ratios and the
         score, σ by default; noise_filter: the law of motion of the noise state that those
-        inputs show, for the conditional density (all three set by the runner for
-        `algo.density=conditional`, `..conditioning`)."""
+        inputs show, for the conditional density (all three set by the trainer for
+        `algo.density=conditional`, `algos.conditioning`)."""
         if setup.actor_lr is None or setup.critic_lr is None:
             raise ValueError("acer needs actor_lr and critic_lr (the task gives none)")
         _validate(memory, window, batch_windows, updates_per_step, truncation, truncation_kind,
                   window_lengths, optimizer, bound_penalty, learning_starts, actor_out_init,
                   actor_warmup_steps, setup.lam)
-        _check(0 <= critic_only_inputs <= obs_dim,
+        require(0 <= critic_only_inputs <= obs_dim,
                f"critic_only_inputs={critic_only_inputs}: expected 0 … {obs_dim}")
         self.setup, self.n_agents = setup, len(rngs)
         self.device = resolve_device(device)
@@ -127,13 +107,7 @@ class BatchedACER:
         # whatever the scale): 0 gives g(s) = 0 exactly, no correction of a reference gait.
         layout.views(params)[2][...] *= actor_out_init / _OUT_SCALE
         self.nets = TorchNets(layout, params, self.device)
-        blind = self._weights_from_last_inputs(critic_only_inputs)
-        # g(s) ignores those inputs, and no step moves them (their step size is 0).
-        self.nets.params[:, torch.as_tensor(blind)] = 0.0
-        actor = self.nets.actor_mask()
-        lr = lambda a: torch.tensor(np.where(blind, 0.0, np.where(actor, a, setup.critic_lr)),  # noqa: E731
-                                    dtype=torch.float32, device=self.device)
-        self._lr, self._critic_lr = lr(setup.actor_lr), lr(0.0)
+        self._lr, self._critic_lr = self._step_sizes(critic_only_inputs)
         self._filter = self._conditional(noise_filter, critic_only_inputs, action_dim)
         self._state_inputs = slice(obs_dim - critic_only_inputs, obs_dim)
         self.mem = ReplayMemory(self.n_agents, memory, obs_dim, action_dim, self.device,
@@ -152,29 +126,19 @@ class BatchedACER:
         self.updates = 0
         self._obs = self._mean = None
 
-    def _conditional(self, noise_filter: StateFilter | None, state_inputs: int,
-                     action_dim: int) -> StateFilter | None:
-        """The noise filter with tensors on the learner's device, or None where there is no
-        state to condition on."""
-        if noise_filter is None or noise_filter.size == 0:
-            return None
-        _check(noise_filter.size * action_dim == state_inputs,
-               f"noise_filter has {noise_filter.size} state components per action dimension; "
-               f"the critic's {state_inputs} extra inputs need {state_inputs / action_dim:g}")
-        tensor = lambda a: torch.as_tensor(a, dtype=torch.float32, device=self.device)  # noqa: E731
-        # A has one entry per row at most (a shift, or α): A z = z[source] · coef, which
-        # keeps every window's arithmetic elementwise, its own whatever shares the batch.
-        A = np.asarray(noise_filter.A, dtype=float)
-        _check(((A != 0).sum(axis=1) <= 1).all(),
-               "noise_filter: a state transition with one entry per row at most is expected")
-        source = np.abs(A).argmax(axis=1)
-        self._transition = (torch.as_tensor(source, device=self.device),
-                            tensor(A[np.arange(len(A)), source]))
-        # A = B Cᵀ: the state after a step is that step's noise alone (AR(1), OU), so one step
-        # back recovers it under any means, as ACERAC re-estimates it. Not so for MA(M).
-        self._restart = bool(np.allclose(A, np.outer(noise_filter.B, noise_filter.C)))
-        return replace(noise_filter, A=tensor(A), B=tensor(noise_filter.B),
-                       C=tensor(noise_filter.C))
+    def _step_sizes(self, critic_only_inputs: int) -> tuple[torch.Tensor, torch.Tensor]:
+        """Per-weight step sizes: of every weight, and of the critic's alone (the actor's 0).
+        The actor's weights from critic-only inputs are set to 0 and get step size 0, so g(s)
+        ignores those inputs for good."""
+        blind = self._weights_from_last_inputs(critic_only_inputs)
+        self.nets.params[:, torch.as_tensor(blind)] = 0.0
+        actor, critic_lr = self.nets.actor_mask(), self.setup.critic_lr
+
+        def sizes(actor_lr: float) -> torch.Tensor:
+            return torch.tensor(np.where(blind, 0.0, np.where(actor, actor_lr, critic_lr)),
+                                dtype=torch.float32, device=self.device)
+
+        return sizes(self.setup.actor_lr), sizes(0.0)
 
     def _weights_from_last_inputs(self, count: int) -> np.ndarray:
         """(size,) True at the actor's W1 weights from the last `count` inputs."""
@@ -291,92 +255,6 @@ class BatchedACER:
         log_ratio = 0.5 * self._inv_var * (mem.field(steps, "old_sq") - (diff * diff).sum(-1))
         return SimpleNamespace(steps=steps, x=x, x_final=x_final, v=v, log_ratio=log_ratio,
                                start=start)
-
-    def _start_state(self, win: Windows) -> SimpleNamespace:
-        """For a state that is the last step's noise alone (A = B Cᵀ), each window's start
-        state as the current means would have left it: ε_0 = B (μ_old − g_θ) at the step
-        before (B, n, S, out), 0 where the window starts its episode; with that step's
-        inputs x (B, n, in + 1) and hidden units, for the actor's direction."""
-        before = self.mem.gather((win.start - 1) % self.mem.capacity)
-        x = self.mem.field(before, "x").contiguous()
-        g, _, hidden = self.nets.forward(x)
-        delta = (self.mem.field(before, "mean") - g) * win.continues[..., None]
-        return SimpleNamespace(x=x, hidden=hidden,
-                               error=self._filter.B[:, None] * delta[..., None, :])
-
-    def _state_errors(self, win: Windows, delta: torch.Tensor,
-                      start_error: torch.Tensor | None = None) -> tuple[torch.Tensor, ...]:
-        """z(θ) − z_old at every slot (B, N, S, out) and after each window's last step
-        (B, n, S, out), from delta (B, N, out) = μ_old − g_θ at each slot and the error at
-        each window's start, start_error (B, n, S, out; None: 0, the recorded state; see
-        docs/conditional.md):
-
-            e_k = Δ_k − C·ε_k,    ε_{k+1} = A ε_k + B e_k.
-
-        A window's recursion is sequential: compiled on the CPU, a torch step over all
-        windows at a time elsewhere. Each window's arithmetic is its own either way."""
-        f, (b, n), out = self._filter, win.start.shape, delta.shape[-1]
-        steps = int(win.lengths.max())
-        rows = win.window + torch.arange(b, device=self.device)[:, None] * n
-        dense = torch.zeros(b * n * (steps + 1), out, device=self.device)
-        dense.index_add_(0, (rows * (steps + 1) + win.offset).ravel(),
-                         (delta * win.valid[..., None]).reshape(-1, out))
-        dense = dense.view(b * n, steps + 1, out)
-        lengths = win.lengths.ravel()
-        first = None if start_error is None else start_error.reshape(b * n, f.size, out)
-        if self.device.type == "cpu":
-            eps = torch.zeros(b * n, steps + 1, f.size, out)
-            if first is not None:
-                eps[:, 0] = first
-            _window_state_errors(dense.numpy(), lengths, self._transition[0].numpy(),
-                                 self._transition[1].numpy(), f.B.numpy(), f.C.numpy(),
-                                 eps.numpy())
-        else:
-            eps = self._state_errors_stepwise(dense, lengths, first)
-        eps = eps.view(b * n * (steps + 1), f.size, out)
-        final = torch.as_tensor(lengths, device=self.device).view(b, n) + \
-            (torch.arange(b * n, device=self.device) * (steps + 1)).view(b, n)
-        return eps[rows * (steps + 1) + win.offset], eps[final]
-
-    def _state_errors_stepwise(self, dense: torch.Tensor, lengths: np.ndarray,
-                               first: torch.Tensor | None = None) -> torch.Tensor:
-        """_state_errors' recursion as torch steps, each over the windows still that long
-        (longest first): ε (W, steps + 1, S, out) from Δ (W, steps + 1, out) and ε_0
-        (W, S, out; None: 0)."""
-        f, (rows, width, out) = self._filter, dense.shape
-        order = np.argsort(-lengths, kind="stable")
-        still = (lengths[order][None] > np.arange(width - 1)[:, None]).sum(axis=1)
-        back = torch.as_tensor(np.argsort(order, kind="stable"), device=self.device)
-        dense = dense[torch.as_tensor(order, device=self.device)]
-        eps = torch.zeros(rows, width, f.size, out, device=self.device)
-        if first is not None:
-            eps[:, 0] = first[torch.as_tensor(order, device=self.device)]
-        source, coef = self._transition
-        for k, m in enumerate(still.tolist()):
-            now = eps[:m, k]
-            e = dense[:m, k] - (now * f.C[:, None]).sum(1)
-            eps[:m, k + 1] = now[:, source] * coef[:, None] + f.B[:, None] * e[:, None]
-        return eps[back]
-
-    def _shift_state(self, x: torch.Tensor, err: torch.Tensor) -> torch.Tensor:
-        """Inputs x̃ with their noise-state features moved by err (…, S, out)."""
-        shifted = x.clone()
-        shifted[..., self._state_inputs] += err.flatten(-2) / self._filter.scale
-        return shifted
-
-    def _pathwise(self, win: Windows, x: torch.Tensor, x_final: torch.Tensor, c: torch.Tensor,
-                  terminal: torch.Tensor) -> torch.Tensor:
-        """(B, n, out): γ c_0 ∂V(s', z')/∂g at each window start. The next noise state
-        z' = A z + B (a − g(s) − C z) moves with the policy mean: ∂z'/∂g = −B."""
-        two = torch.as_tensor(win.lengths >= 2, device=self.device)
-        second = x.gather(1, (win.first_slot + 1).clamp(max=x.shape[1] - 1)[..., None]
-                          .expand(-1, -1, x.shape[-1]))
-        x_next = torch.where(two[..., None], second, x_final)
-        grad = self.nets.value_input_gradient(x_next)[..., self._state_inputs]
-        grad = grad.unflatten(-1, (self._filter.size, -1))  # (B, n, S, out)
-        alive = ~terminal.gather(1, win.first_slot)
-        weight = self.setup.gamma * c.gather(1, win.first_slot) * alive / self._filter.scale
-        return -weight[..., None] * torch.einsum("s,bnso->bno", self._filter.B, grad)
 
     def _truncated_products(self, log_ratio: torch.Tensor, win: Windows) -> torch.Tensor:
         """c (B, N): each slot's product of ratios from its window's start, truncated."""

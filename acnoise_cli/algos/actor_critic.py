@@ -10,7 +10,7 @@ with ∇_θ log N(a; g, σ²I) = Σ_j (a_j − g_j)/σ² ∇_θ g_j. The policy 
 N(g(s), σ²I) whatever the noise process (paper Sec. III-B), so every noise kind plugs in
 unchanged. Traces restart at every episode start.
 
-`algo.density=conditional` (`..conditioning`, docs/conditional.md): the last inputs are the
+`algo.density=conditional` (`algos.conditioning`, docs/conditional.md): the last inputs are the
 noise's state, read by the critic only; the density is the action's law given that state,
 and the actor also follows the pathwise term γ ∂V(s', z')/∂g, since the next noise state z'
 moves with the policy mean.
@@ -20,10 +20,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..noise import StateFilter
-from ..timescale import Setup
-from . import mlp_kernels as kernels
-from .mlp import ActorCriticNets, Layout, f64, init_params
+from acnoise_cli.algos import mlp_kernels as kernels
+from acnoise_cli.algos.mlp import ActorCriticNets, Layout, f64, init_params
+from acnoise_cli.core.noise import StateFilter
+from acnoise_cli.core.timescale import Setup
 
 
 class BatchedActorCritic:

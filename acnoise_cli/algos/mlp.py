@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import mlp_kernels as kernels
+from acnoise_cli.algos import mlp_kernels as kernels
 
 
 @dataclass(frozen=True)

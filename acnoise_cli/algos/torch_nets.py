@@ -25,7 +25,7 @@ import functools
 import numpy as np
 import torch
 
-from .mlp import Layout
+from acnoise_cli.algos.mlp import Layout
 
 
 class TorchNets:

@@ -12,71 +12,63 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-from omegaconf import DictConfig
 
-from ..errors import UserError
-from ..timescale import Setup
+from acnoise_cli.core.errors import UserError
+from acnoise_cli.core.specs import TaskSpec
+from acnoise_cli.core.timescale import Setup
 
-BatchFactory = Callable[[DictConfig, Setup, list[np.random.Generator]], object]
-
-
-def _cartpole(task: DictConfig, setup: Setup, rngs: list[np.random.Generator]):
-    from .cartpole import CartPoleSwingUpBatch
-
-    return CartPoleSwingUpBatch(len(rngs), setup.dt, physics_dt=task.env.physics_dt,
-                                duration=task.env.duration, reward_factor=setup.reward_factor,
-                                terminal_penalty=task.env.terminal_penalty, rngs=rngs)
+BatchFactory = Callable[[TaskSpec, Setup, list[np.random.Generator]], object]
 
 
-def _half_cheetah(task: DictConfig, setup: Setup, rngs: list[np.random.Generator]):
-    from .gym_batch import GymBatch
+def _cartpole(task: TaskSpec, setup: Setup, rngs: list[np.random.Generator]):
+    from acnoise_cli.envs.cartpole import CartPoleSwingUpBatch
 
-    return GymBatch("HalfCheetah-v5", setup.dt, rngs, duration=task.env.duration,
+    return CartPoleSwingUpBatch(len(rngs), setup.dt, physics_dt=task.physics_dt,
+                                duration=task.duration, reward_factor=setup.reward_factor,
+                                terminal_penalty=task.terminal_penalty, rngs=rngs)
+
+
+def _half_cheetah(task: TaskSpec, setup: Setup, rngs: list[np.random.Generator]):
+    from acnoise_cli.envs.mujoco.gym import GymBatch
+
+    return GymBatch("HalfCheetah-v5", setup.dt, rngs, duration=task.duration,
                     reward_factor=setup.reward_factor)
 
 
-def _any_gym(task: DictConfig, setup: Setup, rngs: list[np.random.Generator]):
-    from .gym_batch import GymBatch
+def _any_gym(task: TaskSpec, setup: Setup, rngs: list[np.random.Generator]):
+    from acnoise_cli.envs.mujoco.gym import GymBatch
 
-    if not task.get("env_id"):
+    if not task.env_id:
         raise UserError("task=gym needs task.env_id, a gymnasium MuJoCo env such as Hopper-v5")
-    return GymBatch(str(task.env_id), setup.dt, rngs, duration=task.env.duration,
+    return GymBatch(str(task.env_id), setup.dt, rngs, duration=task.duration,
                     reward_factor=setup.reward_factor)
 
 
-def _any_dm_control(task: DictConfig, setup: Setup, rngs: list[np.random.Generator]):
-    if not task.get("domain") or not task.get("task"):
+def _any_dm_control(task: TaskSpec, setup: Setup, rngs: list[np.random.Generator]):
+    if not task.domain or not task.suite_task:
         raise UserError("task=dmc needs task.domain and task.task, e.g. task.domain=walker "
                         "task.task=run")
     from dm_control import suite
 
-    if (task.domain, task.task) not in suite.ALL_TASKS:
-        raise UserError(f"task.domain={task.domain} task.task={task.task} is not a dm_control "
-                        "suite task; e.g. walker run, cheetah run, hopper hop")
-    return _dm_control(str(task.domain), str(task.task))(task, setup, rngs)
+    if (task.domain, task.suite_task) not in suite.ALL_TASKS:
+        raise UserError(f"task.domain={task.domain} task.task={task.suite_task} is not a "
+                        "dm_control suite task; e.g. walker run, cheetah run, hopper hop")
+    return _dm_control(str(task.domain), str(task.suite_task))(task, setup, rngs)
 
 
-def _servo_walker(task: DictConfig, setup: Setup, rngs: list[np.random.Generator]):
-    from .servo import ServoWalkerBatch
+def _servo_walker(task: TaskSpec, setup: Setup, rngs: list[np.random.Generator]):
+    from acnoise_cli.envs.mujoco.servo import ServoWalkerBatch
 
-    env = task.env
-    return ServoWalkerBatch(env.robot, setup.dt, rngs, duration=env.duration,
-                            reward_factor=setup.reward_factor, alive_bonus=env.alive_bonus,
-                            fall_penalty=env.fall_penalty, gait=_plain(env.get("gait")))
-
-
-def _plain(node):
-    """An OmegaConf node as plain Python values (None stays None)."""
-    from omegaconf import OmegaConf
-
-    return OmegaConf.to_container(node, resolve=True) if OmegaConf.is_config(node) else node
+    return ServoWalkerBatch(task.robot, setup.dt, rngs, duration=task.duration,
+                            reward_factor=setup.reward_factor, alive_bonus=task.alive_bonus,
+                            fall_penalty=task.fall_penalty, gait=task.gait)
 
 
 def _dm_control(domain: str, task_name: str) -> BatchFactory:
-    def factory(task: DictConfig, setup: Setup, rngs: list[np.random.Generator]):
-        from .dmc_batch import DMCBatch
+    def factory(task: TaskSpec, setup: Setup, rngs: list[np.random.Generator]):
+        from acnoise_cli.envs.mujoco.dmc import DMCBatch
 
-        return DMCBatch(domain, task_name, setup.dt, rngs, duration=task.env.duration,
+        return DMCBatch(domain, task_name, setup.dt, rngs, duration=task.duration,
                         reward_factor=setup.reward_factor)
 
     return factory
@@ -94,7 +86,7 @@ TASKS: dict[str, BatchFactory] = {
 }
 
 
-def make_batch_env(task: DictConfig, setup: Setup, rngs: list[np.random.Generator]):
+def make_batch_env(task: TaskSpec, setup: Setup, rngs: list[np.random.Generator]):
     """The task's batched environment at the setup's dt; bad settings raise UserError."""
     if task.name not in TASKS:
         raise UserError(f"task={task.name} has no environment yet; "

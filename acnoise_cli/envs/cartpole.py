@@ -52,10 +52,9 @@ cart leaving the track (|x| > TRACK_LIMIT at the end of any physics substep) ter
 episode; that step's reward is TERMINAL_PENALTY, never scaled.  −60 is well below −1/(1 − γ) =
 −20, the worst discounted value of staying on track at the paper's γ = 0.95 for δ = 0.1 (and at
 γ' = 0.995 for δ = 0.01 with rewards × 0.1), so crashing never pays off as an escape from the
-hanging position's negative rewards. −30 was tried first: a crash after ~6 steps is then worth
-about −27.5 discounted, close enough to −20 that many seeds of the actor-critic settled into
-pushing off the track.  (Undiscounted, a crash at once, −60, still beats hanging for a whole
-episode, −200.)  After round(duration/dt) steps the episode is truncated,
+hanging position's negative rewards (why not −30: docs/tasks.md).  (Undiscounted, a crash
+at once, −60, still beats hanging for a whole episode, −200.)  After round(duration/dt)
+steps the episode is truncated,
 not terminated.
 
 Observation (float64): [x, ẋ, sin θ, cos θ, θ̇].  ``state`` holds the raw [x, ẋ, θ, θ̇]; θ is
@@ -65,14 +64,15 @@ not wrapped (it keeps counting full turns); use sin/cos.
 from __future__ import annotations
 
 import math
-import operator
 from collections.abc import Sequence
 
 import gymnasium as gym
 import numpy as np
 
-from ..seeding import row_generators
-from . import cartpole_kernels as kernels
+from acnoise_cli.core.checks import number, whole, whole_multiple
+from acnoise_cli.core.seeding import row_generators
+from acnoise_cli.envs import cartpole_kernels as kernels
+from acnoise_cli.envs.base import BatchEnv
 
 GRAVITY = 9.8
 CART_MASS = 1.0
@@ -90,36 +90,9 @@ INIT_NOISE = 0.05
 
 OBS_DIM = 5
 ACTION_DIM = 1
-# How far dt/physics_dt (or duration/dt) may be from a whole number: forgives 0.1/0.01 = 10.000…2.
-_MULTIPLE_RTOL = 1e-9
 
 _TOTAL_MASS = CART_MASS + POLE_MASS
 POLE_ML = POLE_MASS * POLE_HALF_LENGTH  # m l: the force F enters the kernels as F / (m l)
-
-
-# ----------------------------------------------------------------------------- validation
-
-
-def _finite(name: str, value: object, *, positive: bool = False) -> float:
-    """`value` as a float, or ValueError if it is not a finite number (> 0 if `positive`)."""
-    ok = isinstance(value, int | float | np.integer | np.floating) and not isinstance(value, bool)
-    if not ok or not math.isfinite(value) or (positive and value <= 0):
-        expected = "a finite number > 0" if positive else "a finite number"
-        raise ValueError(f"{name}={value!r} is invalid; expected {expected}")
-    return float(value)
-
-
-def _whole_multiple(name: str, value: float, base_name: str, base: float) -> int:
-    """value / base as an int ≥ 1, or ValueError naming the nearest valid values."""
-    ratio = value / base
-    k = round(ratio)
-    if k >= 1 and abs(ratio - k) <= _MULTIPLE_RTOL * ratio:
-        return k
-    options = [f"{name}={j * base:.10g}" for j in (math.floor(ratio), math.ceil(ratio)) if j >= 1]
-    raise ValueError(
-        f"{name}={value:g} is not a whole multiple of {base_name}={base:g}; "
-        f"nearest valid: {' or '.join(dict.fromkeys(options))}"
-    )
 
 
 # ----------------------------------------------------------------------------- physics
@@ -182,11 +155,13 @@ class CartPolePhysics:
 # ----------------------------------------------------------------------------- batch env
 
 
-class CartPoleSwingUpBatch:
+class CartPoleSwingUpBatch(BatchEnv):
     """n_envs independent Cart-Pole Swing-Ups stepped together (one compiled call per step).
 
     step() does not reset: an env that is done keeps its final observation and state until
     the caller passes it to reset(mask); stepping it anyway just continues the simulation.
+    Its reset and step are vectorised over the carts rather than BatchEnv's loop of one env
+    at a time: a Python call per cart would cost more than the compiled step itself.
     """
 
     def __init__(
@@ -201,31 +176,21 @@ class CartPoleSwingUpBatch:
         friction: bool = True,
         rngs: np.random.Generator | Sequence[np.random.Generator],
     ):
-        try:
-            n_envs = operator.index(n_envs)
-        except TypeError:
-            raise ValueError(f"n_envs={n_envs!r} is invalid; expected an integer ≥ 1") from None
-        if n_envs < 1:
-            raise ValueError(f"n_envs={n_envs} is invalid; expected an integer ≥ 1")
-        self.physics_dt = _finite("physics_dt", physics_dt, positive=True)
-        self.dt = _finite("dt", dt, positive=True)
-        self.n_substeps = _whole_multiple("dt", self.dt, "physics_dt", self.physics_dt)
-        duration = _finite("duration", duration, positive=True)
-        self.max_steps = _whole_multiple("duration", duration, "dt", self.dt)
+        n_envs = whole("n_envs", n_envs)
+        self.physics_dt = number("physics_dt", physics_dt, minimum=0)
+        self.n_substeps = whole_multiple("dt", number("dt", dt, minimum=0), "physics_dt",
+                                         self.physics_dt)
+        super().__init__(row_generators(rngs, n_envs), dt, duration)
         self.duration = self.max_steps * self.dt
         if reward_factor is None:
             reward_factor = self.dt / REFERENCE_DT
-        self.reward_factor = _finite("reward_factor", reward_factor, positive=True)
-        self.n_envs = n_envs
-        self.rngs = row_generators(rngs, n_envs)
+        self.reward_factor = number("reward_factor", reward_factor, minimum=0)
         self.obs_dim, self.action_dim = OBS_DIM, ACTION_DIM
         self.force_limit, self.track_limit = FORCE_LIMIT, TRACK_LIMIT
         self.action_limit = FORCE_LIMIT  # the action is the force
-        self.terminal_penalty = _finite("terminal_penalty", terminal_penalty)
+        self.terminal_penalty = number("terminal_penalty", terminal_penalty)
         self.applied_force = np.zeros(n_envs)
         self.physics = CartPolePhysics(n_envs, self.physics_dt, friction)
-        self.steps = np.zeros(n_envs, dtype=np.int64)  # control steps since each env's reset
-        self._limit = np.full(n_envs, self.max_steps)
 
     @property
     def state(self) -> np.ndarray:
@@ -245,15 +210,8 @@ class CartPoleSwingUpBatch:
 
     def reset(self, mask: np.ndarray | None = None) -> np.ndarray:
         """Reset envs where mask (n_envs,) is True (all if None); return all obs (n_envs, 5)."""
-        if mask is None:
-            idx = range(self.n_envs)
-        else:
-            mask = np.asarray(mask, dtype=bool)
-            if mask.shape != (self.n_envs,):
-                raise ValueError(f"mask shape {mask.shape} is invalid; expected ({self.n_envs},)")
-            idx = np.flatnonzero(mask)
         y = self.physics.y
-        for k in idx:
+        for k in self._rows(mask):
             # Each env draws only from its own generator: its starts do not depend on others.
             x, xd, dth, thd = self.rngs[k].uniform(-INIT_NOISE, INIT_NOISE, size=4)
             y[:, k] = (x, math.pi + dth, xd, thd)
@@ -278,10 +236,7 @@ class CartPoleSwingUpBatch:
         obs, reward, terminated = self.physics.step(force, self.n_substeps, TRACK_LIMIT,
                                                     self.terminal_penalty, self.reward_factor)
         self.applied_force = force  # what the actuator delivered (for load metrics)
-        self.steps += 1
-        # A crash takes precedence: for booleans, a > b is a and not b.
-        truncated = np.greater(self.steps >= self._limit, terminated)
-        return obs, reward, terminated, truncated
+        return obs, reward, terminated, self._count_step(terminated)
 
 
 # ----------------------------------------------------------------------------- gymnasium env

@@ -1,13 +1,14 @@
 # Actor-Critic with Experience Replay (paper Sec. V-B; Wawrzyński 2009), run as its authors
 # run it. Where a default is the authors', it is that of their public code (lychanl/acerac,
-# acer/algos/acer.py and base.py, and the parameters.json of their published runs).
+# acer/algos/acer.py and base.py, and the parameters.json of their published runs); every
+# default and its source: docs/algorithms.md.
 name: acer
 gamma: null         # null = derived from the task's reference setup (eq. 28)
 lam: null           # null = derived (eq. 29); with geometric windows it sets their lengths
-actor_lr: null      # null = derived (eq. 31)
-critic_lr: null     # null = derived (eq. 31)
-hidden: 40          # tanh units in the actor's and the critic's hidden layer
-memory: 100000      # replay memory per seed, in steps (must hold at least one window)
+actor_lr: null      # null = derived (eq. 31); used as Adam's step size
+critic_lr: null     # null = derived (eq. 31); used as Adam's step size
+hidden: 40          # tanh units in the actor's and the critic's hidden layer (authors: 2 × 256)
+memory: 100000      # replay memory per seed, in steps (must hold at least one window; authors: 10⁶)
 updates_per_step: 1      # updates per env step; a fraction x: one every 1/x steps (authors' c: 1)
 batch_windows: 256       # windows per update and seed (authors' batches_per_env: 256)
 window_lengths: geometric  # geometric: Geometric(1 − λ) + 1 steps (authors'); fixed: `window`
@@ -24,4 +25,4 @@ learning_starts: 1000  # env steps stored before the first update (authors' lear
 # also reads that state (docs/conditional.md). White noise: no change.
 density: marginal
 actor_out_init: 0.1      # actor's output weights ~ U(±x/√H); 0: g(s) = 0 at the start
-actor_warmup_steps: 0    # only the critic learns for the first N stored steps
+actor_warmup_steps: 0    # only the critic learns for the first N stored steps (0: none)

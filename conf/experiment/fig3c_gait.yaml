@@ -2,7 +2,7 @@
 # Fig. 3c's arms on task=walker_gait: the planar walker plus a periodic reference gait, ACER
 # learning a correction to it (as in the paper's ref. [5]). The critic steps fast relative
 # to the actor, and learns alone for the first 20k steps, so that the actor climbs a slope
-# the critic tracks (how these were chosen: docs/results.md).
+# the critic tracks (how these were chosen: docs/results.md, the one-window ACER's settings).
 defaults:
   - fig3c
   - override /task: walker_gait

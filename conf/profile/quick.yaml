@@ -1,4 +1,4 @@
-# Minutes on a laptop: `make reproduce` (all of Fig. 3) within ~12 minutes on 2 cores.
+# Minutes on a laptop: the budget `make reproduce` runs (its measured time: docs/results.md).
 # Cart-Pole: where the δ = 0.1 white arm swings up and balances (the δ = 0.01 arm costs 10×
 # more per episode and is still learning there). The ACER tasks replay 256 windows per
 # seed and step (the authors' intensity), so they get few episodes: enough to see learning

@@ -1,7 +1,6 @@
-# task=walker plus a periodic reference gait (acnoise_cli/envs/servo.py's doc: the formula,
-# and how these numbers were found): the set-point is q0 + gait(t) + action, and the policy
-# also sees sin and cos of the gait's phase. Played open-loop (zero action) it walks
-# ~0.77 m/s for the whole 12 s; under σ 0.05 white set-point noise ~0.70 m/s, 30 % falling.
+# task=walker plus a periodic reference gait (a motion primitive): the set-point is
+# q0 + gait(t) + action, and the policy also sees sin and cos of the gait's phase. The
+# formula, how this gait was found and what it does alone: docs/tasks.md.
 # Rewarded by conf/reward/walk_fast.yaml; the walker's earlier reward (alive bonus 1, no
 # fall penalty) is `task.env.alive_bonus=1.0 task.env.fall_penalty=0.0`.
 defaults:

@@ -1,0 +1,71 @@
+"""The `reproduce` command's flow: plan panels, train arms in parallel, render, report."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from acnoise_cli.analysis.fig3 import render
+from acnoise_cli.cli.console import console, parallel_progress
+from acnoise_cli.config.compose import compose_config, group_options
+from acnoise_cli.config.effective import progress_interval
+from acnoise_cli.experiments.panels import (
+    FIGURES,
+    build_panel,
+    missing_parts,
+    panel_names,
+    trainable,
+    write_manifest,
+)
+from acnoise_cli.experiments.schedule import (
+    default_workers,
+    run_arms,
+    run_arms_with_hydra,
+    uses_hydra_launcher,
+)
+from acnoise_cli.store.files import check_writable
+
+
+def list_figures(overrides: list[str] | None = None) -> str:
+    """The figures and panels, each with its algorithm and density under `overrides`."""
+    lines = ["Figures and panels (acnoise reproduce NAME):"]
+    for figure, panels in FIGURES.items():
+        lines.append(f"  {figure}: {', '.join(panels)}")
+    for panel in group_options("experiment"):
+        cfg = compose_config([f"experiment={panel}", *(overrides or [])])
+        missing = missing_parts(panel)
+        ready = "ready" if not missing else f"not yet: {'; '.join(missing)}"
+        learner = f"{cfg.algo.name}, density {cfg.algo.get('density', 'marginal')}"
+        lines.append(f"  {panel}: {cfg.experiment.title} ({learner}) — {ready}")
+    return "\n".join(lines)
+
+
+def reproduce(target: str, overrides: list[str], workers: int | None, arm_job) -> list[Path]:
+    """Run target's panels that can run, say which cannot, and render what there is.
+
+    arm_job(cfg): what a Hydra launcher runs per arm (the `train` command's job)."""
+    names = panel_names(target)
+    runnable = [n for n in names if trainable(n)]
+    missing = [n for n in names if n not in runnable]
+    for name in missing:
+        console.print(f"[yellow]{name}: skipped — {'; '.join(missing_parts(name))}[/yellow]")
+    panels = [build_panel(n, overrides) for n in runnable]  # validates before any training
+    jobs = [(p.name, arm, job) for p in panels for arm, job in p.arms.items()]
+    # A panel's own config: an override only its algorithm knows (algo.optimizer=...) is valid.
+    top = panels[0].cfg if panels else compose_config(overrides)
+    results_dir = Path(top.results_dir)
+    out_dir = results_dir / target
+    check_writable(out_dir)  # before any training, not after it
+    if uses_hydra_launcher(overrides):  # e.g. a SLURM cluster: Hydra runs the arms as jobs
+        for panel in panels:
+            run_arms_with_hydra(panel, overrides, arm_job)
+    else:
+        n_workers = workers or default_workers(sum(len(j.seeds) for _, _, j in jobs))
+        with parallel_progress([j.label for _, _, j in jobs],
+                               [len(j.seeds) * j.episodes for _, _, j in jobs],
+                               interval_s=progress_interval(top)) as progress:
+            run_arms([j for _, _, j in jobs], n_workers, progress)
+    layout: dict[str, dict[str, dict]] = {}
+    for panel, arm, spec in jobs:  # the store path follows from the config alone
+        layout.setdefault(panel, {})[arm] = {"path": str(spec.store.path), "seeds": spec.seeds}
+    write_manifest(out_dir, target, layout, missing, top.curve_statistic, top.curve_x)
+    return render(out_dir)

@@ -1,0 +1,47 @@
+"""A run's directory name in the results store: task, policy, dt and a hash of its config.
+
+The hash covers everything that changes the numbers (not seed, results_dir or device), so
+the same command finds the same directory again; keys added later stay out of it while they
+hold the value that earlier runs had, so older stores keep their names.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+from omegaconf import DictConfig, OmegaConf
+
+# Keys that don't change a run's numbers, so they stay out of its identity hash.
+_NOT_IDENTITY = ("seed", "seeds", "results_dir", "device", "experiment", "profile", "arm",
+                 "batch_size", "checkpoint_every", "checkpoint_seconds", "curve_statistic",
+                 "curve_x", "eval_episodes", "progress_every_s", "logger")
+# Keys added later that change nothing while null: out of the hash then, so that stores
+# written before they existed keep their run names (and resume, and are reused).
+_IDENTITY_IF_SET = (("policy", "correlation_time_s"), ("policy", "power"))
+# algo.density replaced ACER's condition_on_noise (false in every earlier run): while it is
+# the paper's `marginal`, the hash sees what it saw before.
+_DEFAULT_DENSITY = "marginal"
+
+def config_hash(cfg: DictConfig, episodes: int) -> str:
+    """8 hex digits identifying everything that changes a run's numbers, budget included."""
+    data = OmegaConf.to_container(cfg, resolve=True)
+    for key in _NOT_IDENTITY:
+        data.pop(key, None)
+    for group, key in _IDENTITY_IF_SET:
+        if data.get(group, {}).get(key, "set") is None:
+            del data[group][key]
+    algo = data.get("algo", {})
+    if algo.get("density", "unset") == _DEFAULT_DENSITY:
+        del algo["density"]
+        if algo.get("name") == "acer":
+            algo["condition_on_noise"] = False
+    data["episodes"] = episodes  # whether it came from the profile or was given directly
+    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:8]
+
+
+def config_dir(root: Path, cfg: DictConfig, dt: float, episodes: int) -> Path:
+    """The directory of one configuration (all its seeds) under the results root."""
+    name = f"{cfg.task.name}-{cfg.policy.name}-dt{dt:g}-{config_hash(cfg, episodes)}"
+    return Path(root) / "runs" / name

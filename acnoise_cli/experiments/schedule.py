@@ -1,0 +1,149 @@
+"""Running a panel's arms: in worker processes on this machine, or as jobs of a Hydra launcher.
+
+Arms run in parallel worker processes (seeds batched inside each); a long arm is split by
+seeds over several, and seeds are independent, so the numbers do not depend on the split.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing as mp
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor
+
+from acnoise_cli.core.specs import RunSpec
+from acnoise_cli.train.jobs import split_seeds, train
+
+
+def uses_hydra_launcher(overrides: list[str]) -> bool:
+    """True when the user picked a Hydra launcher (e.g. submitit_slurm) for the arms."""
+    return any(o.lstrip("+").startswith(("hydra/launcher=", "hydra.launcher.")) for o in overrides)
+
+
+def run_arms_with_hydra(panel, overrides: list[str], job) -> None:
+    """Launch the panel's arms as one Hydra multirun (one `job(cfg)` per arm) on the chosen
+    launcher."""
+    from acnoise_cli.config.hydra_app import run_under_hydra
+
+    user = [o for o in overrides if not o.startswith(("arm=", "experiment="))]
+    args = ["-m", f"experiment={panel.name}", f"arm={','.join(panel.arms)}", *user]
+    run_under_hydra(job, args, prog="acnoise reproduce")
+
+
+class _WorkerProgress:
+    """A worker's progress callback: batched into one message per `interval` seconds.
+
+    A message per finished batch of episodes kept the parent and the queue's manager
+    process busy enough (~20 % of a core each) to slow the training on a 2-core machine.
+    """
+
+    def __init__(self, label: str, queue, parent_pid: int, interval: float = 0.5):
+        self.label, self.queue, self.parent_pid, self.interval = label, queue, parent_pid, interval
+        self.count = self.scored = 0
+        self.total = 0.0
+        self.last = time.monotonic()
+
+    def __call__(self, count: int, mean_return: float) -> None:
+        # A worker whose `reproduce` was killed would train on unseen; its checkpoint keeps
+        # the work for the next run.
+        if os.getppid() != self.parent_pid:
+            raise SystemExit(f"{self.label}: the reproduce process is gone; stopping")
+        self.count += count
+        if math.isfinite(mean_return):  # NaN: episodes of finished runs, reused, unscored
+            self.total += count * mean_return
+            self.scored += count
+        if time.monotonic() - self.last >= self.interval:
+            self.flush()
+
+    def flush(self) -> None:
+        if self.count and self.queue is not None:
+            mean = self.total / self.scored if self.scored else float("nan")
+            self.queue.put((self.label, self.count, mean))
+        self.count = self.scored = 0
+        self.total = 0.0
+        self.last = time.monotonic()
+
+
+def _train_arm(job: RunSpec, queue, parent_pid: int) -> None:
+    import torch
+
+    # One worker per core: torch's own threads would contend with the other workers.
+    torch.set_num_threads(1)
+    report = _WorkerProgress(job.label, queue, parent_pid)
+    train(job, progress=report)
+    report.flush()
+
+
+# Rough CPU cost of one agent-step per algorithm, relative to the compiled Cart-Pole
+# actor-critic (~2.1 µs in a real run here; ACER on Half-Cheetah, one update of 256 windows
+# per step, ~2.5 ms at B = 10 in Fig. 3a's runs): only used to split and order the work,
+# never in a result.
+STEP_COST = {"actor_critic": 1.0, "acer": 1000.0}
+
+
+def expected_cost(job: RunSpec) -> float:
+    """An arm's expected CPU cost: agent-steps × its algorithm's relative cost per step."""
+    duration = job.task.duration or 1.0
+    steps = len(job.seeds) * job.episodes * duration / job.effective.setup.dt
+    return steps * STEP_COST.get(job.algo.name, 1.0)
+
+
+def schedule(jobs: list[RunSpec], workers: int) -> list[RunSpec]:
+    """The arms as pieces for `workers` processes, the costliest first.
+
+    An arm that costs more than a worker's fair share (total / workers) is split into
+    about cost / share slices of its seeds, so a long arm does not leave the other cores
+    idle (Fig. 3b: the δ = 0.01 arm costs ~10× the δ = 0.1 one). Seeds are independent,
+    so the numbers do not depend on the split.
+    """
+    share = sum(map(expected_cost, jobs)) / max(workers, 1)
+    pieces = [piece for job in jobs
+              for piece in split_seeds(job, round(expected_cost(job) / share) if share else 1)]
+    return sorted(pieces, key=expected_cost, reverse=True)
+
+
+def run_arms(jobs: list[RunSpec], workers: int, progress=None) -> None:
+    """Train every arm, `workers` pieces at a time in separate processes (see `schedule`).
+
+    The costliest pieces start first, so the last one to finish is not a long one started
+    late. Progress is reported per arm label, whichever piece it comes from.
+    """
+    pieces = schedule(jobs, workers)
+    if workers <= 1 or len(pieces) == 1:
+        for piece in pieces:
+            train(piece, progress=_labelled(progress, piece.label))
+        return
+    ctx = mp.get_context("spawn")  # a clean interpreter per worker; no state inherited by fork
+    with ctx.Manager() as manager, ProcessPoolExecutor(workers, mp_context=ctx) as pool:
+        queue = manager.Queue()
+        futures = [pool.submit(_train_arm, piece, queue, os.getpid()) for piece in pieces]
+        while not all(f.done() for f in futures):
+            _drain(queue, progress, timeout=0.2)
+        _drain(queue, progress, timeout=0)
+        for future in futures:
+            future.result()  # re-raises a worker's error
+
+
+def _labelled(progress, label: str):
+    if progress is None:
+        return None
+    return lambda count, mean_return: progress(label, count, mean_return)
+
+
+def _drain(queue, progress, timeout: float) -> None:
+    import queue as queue_mod
+
+    try:
+        while True:
+            item = queue.get(timeout=timeout)
+            if progress is not None:
+                progress(*item)
+            timeout = 0
+    except queue_mod.Empty:
+        return
+
+
+def default_workers(n_seeds: int) -> int:
+    """One worker per core, but no more than there are seeds to give them."""
+    return max(1, min(n_seeds, os.cpu_count() or 1))

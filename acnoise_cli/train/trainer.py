@@ -1,0 +1,167 @@
+"""B agents trained together: the step loop over one configuration's seeds.
+
+Seeds are a batch dimension: B agents, each with its own env, noise stream and weights
+derived from its seed, stepped together so one set of array operations serves all seeds.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from types import SimpleNamespace
+
+import numpy as np
+
+from acnoise_cli.algos import make_agent
+from acnoise_cli.algos.conditioning import NoiseConditioning, Unconditioned
+from acnoise_cli.core.errors import UserError
+from acnoise_cli.core.noise import make_noise
+from acnoise_cli.core.specs import AlgoSpec, NoiseSpec, RunSpec, TaskSpec
+from acnoise_cli.core.timescale import Setup
+from acnoise_cli.envs import make_batch_env
+from acnoise_cli.train.episode_stats import EpisodeStats, distance_walked
+from acnoise_cli.train.fused_loop import FusedCartPoleLoop
+
+LogFn = Callable[[int, dict], None]  # (agent, its finished episode's log row)
+
+
+def seed_generators(seed: int) -> tuple[np.random.Generator, ...]:
+    """(env, noise, agent) generators of one seed; independent, and never shared across seeds."""
+    return tuple(np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(3))
+
+
+def _scale(task: TaskSpec, obs_dim: int) -> np.ndarray:
+    if task.obs_scale is None:
+        return np.ones(obs_dim)
+    if len(task.obs_scale) != obs_dim:
+        raise UserError(f"task.obs_scale has {len(task.obs_scale)} entries; "
+                        f"the env has {obs_dim} inputs")
+    return np.asarray(task.obs_scale, dtype=float)
+
+
+def _make_noise(noise: NoiseSpec, env, rngs: list[np.random.Generator]):
+    return make_noise(noise.kind, noise.sigma, (len(rngs), env.action_dim), rngs, **noise.params)
+
+
+def _noise_view(algo: AlgoSpec, noise) -> NoiseConditioning | Unconditioned:
+    return NoiseConditioning(noise) if algo.density == "conditional" else Unconditioned()
+
+
+def _make_agent(algo: AlgoSpec, setup: Setup, env, rngs: list[np.random.Generator],
+                view: NoiseConditioning | Unconditioned):
+    return make_agent(algo.name, env.obs_dim + view.extra_inputs, env.action_dim, setup, rngs,
+                      action_bound=env.action_limit, device=algo.device, **algo.options,
+                      **view.agent_options())
+
+
+def check_buildable(spec: RunSpec) -> None:
+    """Build one env, noise and agent of the run: bad dt or algorithm options fail here,
+    before anything is written."""
+    rngs = [np.random.default_rng(0)]
+    env = make_batch_env(spec.task, spec.effective.setup, rngs)
+    _scale(spec.task, env.obs_dim)
+    _make_agent(spec.algo, spec.effective.setup, env, rngs,
+                _noise_view(spec.algo, _make_noise(spec.noise, env, rngs)))
+
+
+class BatchTrainer:
+    """len(seeds) agents trained together; its mutable state is exactly what a checkpoint holds."""
+
+    def __init__(self, spec: RunSpec, seeds: list[int], episodes: int, fused: bool = True):
+        """fused=False forces the generic per-step path where `fused_loop` would apply."""
+        gens = [seed_generators(s) for s in seeds]
+        env_rngs, noise_rngs, agent_rngs = (list(g) for g in zip(*gens, strict=True))
+        setup = spec.effective.setup
+        self.env = make_batch_env(spec.task, setup, env_rngs)
+        self.noise = _make_noise(spec.noise, self.env, noise_rngs)
+        self._view = _noise_view(spec.algo, self.noise)
+        self.agent = _make_agent(spec.algo, setup, self.env, agent_rngs, self._view)
+        self.stats = EpisodeStats(len(seeds), self.env.action_dim, self.env.max_steps,
+                                  self.env.force_limit)
+        self.loop = SimpleNamespace(
+            steps=0, returns=[[] for _ in seeds], status=["running"] * len(seeds),
+            active=np.ones(len(seeds), bool), obs=None)
+        self._scale = _scale(spec.task, self.env.obs_dim)
+        self._dt, self._episodes, self.seeds = setup.dt, episodes, list(seeds)
+        self.loop.obs = self.env.reset() * self._scale
+        # Not part of checkpointed(): it holds only references to the objects above.
+        self._fused = (FusedCartPoleLoop(self.env, self.noise, self.agent, self.stats,
+                                         self._scale)
+                       if fused and FusedCartPoleLoop.supports(self.env, self.noise, self.agent)
+                       else None)
+
+    def checkpointed(self) -> SimpleNamespace:
+        """The objects whose state a checkpoint captures (everything that changes)."""
+        return SimpleNamespace(env=self.env, noise=self.noise, agent=self.agent,
+                               stats=self.stats, loop=self.loop)
+
+    def step(self, log: LogFn | None = None, limit: int = 1) -> list[float]:
+        """Up to `limit` steps of every agent (fewer if an episode ends or an agent diverges);
+        returns the returns of episodes that just finished."""
+        fused = self._fused
+        if fused is None:
+            terminated, truncated, td = self._generic_step()
+        else:
+            self.loop.steps += fused.run(self.loop.obs, self.loop.active, limit)
+            terminated, truncated, td = fused.terminated, fused.truncated, fused.td
+        return self._after_step(terminated, truncated, td, log)
+
+    def _generic_step(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """One step of every agent through the env, noise and agent objects' own methods."""
+        loop = self.loop
+        inputs, predicted = self._view.inputs(loop.obs)
+        action = self.agent.act(inputs, self.noise.sample())
+        next_obs, reward, terminated, truncated = self.env.step(action)
+        loop.obs = next_obs * self._scale
+        td = self.agent.learn(action - predicted, reward, self._view.inputs(loop.obs)[0],
+                              terminated)
+        self.stats.add(action, self.env.applied_force, reward)
+        loop.steps += 1
+        return terminated, truncated, td
+
+    def _after_step(self, terminated: np.ndarray, truncated: np.ndarray, td: np.ndarray,
+                    log: LogFn | None) -> list[float]:
+        """Mark diverged agents, log finished episodes and restart those envs."""
+        loop, stats = self.loop, self.stats
+        diverged = () if np.isfinite(td).all() else np.flatnonzero(loop.active & ~np.isfinite(td))
+        for k in diverged:
+            loop.status[k] = f"diverged at episode {stats.finished[k] + 1}, step {stats.length[k]}"
+            loop.active[k] = False
+        done = terminated | truncated
+        finished = []
+        if done.any():
+            for k, row in self.end_episodes(stats, terminated, done & loop.active):
+                loop.returns[k].append(row["return"])
+                finished.append(row["return"])
+                if log is not None:
+                    log(k, row)
+                if row["episode"] >= self._episodes:
+                    loop.active[k], loop.status[k] = False, "finished"
+            loop.obs = self.env.reset(done) * self._scale
+            self.noise.reset(done)
+            self.agent.start_episodes(done)
+        return finished
+
+    def end_episodes(self, stats: EpisodeStats, terminated: np.ndarray, which: np.ndarray
+                     ) -> list[tuple[int, dict]]:
+        """(agent, log row) of each episode that ends where `which` is True, taken from
+        `stats` (training's, or an evaluation's own)."""
+        return [(k, stats.pop(k, bool(terminated[k]), self._dt, distance_walked(self.env, k)))
+                for k in np.flatnonzero(which)]
+
+    @property
+    def running(self) -> bool:
+        return bool(self.loop.active.any())
+
+    @property
+    def obs_scale(self) -> np.ndarray:
+        return self._scale
+
+    @property
+    def dt(self) -> float:
+        return self._dt
+
+    @property
+    def agent_inputs(self) -> int:
+        """The agent's input size: the env's observations, and the noise's state if it
+        conditions on it."""
+        return self.env.obs_dim + self._view.extra_inputs
