@@ -63,10 +63,19 @@ ARM_COLORS = {"white": PALETTE[0], "autocorrelated": PALETTE[1]}
 
 def plot_learning_curve(curve: pd.DataFrame, ax: plt.Axes, label: str, color: str,
                         x: str = "episode") -> plt.Axes:
-    """One configuration's curve across seeds with its 95 % CI band."""
-    ax.plot(curve[x], curve["estimate"], color=color, linewidth=1.4,
-            label=f"{label} (n={int(curve['n_seeds'].iloc[0])})")
-    ax.fill_between(curve[x], curve["low"], curve["high"], color=color, alpha=0.25, linewidth=0)
+    """One configuration's curve across seeds with its 95 % CI band.
+
+    A curve of one or two blocks (a short run: the quick profile's Half-Cheetah) is drawn as
+    points with CI bars, since a line and a band through one point draw nothing."""
+    few = len(curve) < 3
+    ax.plot(curve[x], curve["estimate"], color=color, linewidth=1.4, marker="o" if few else None,
+            markersize=4, label=f"{label} (n={int(curve['n_seeds'].iloc[0])})")
+    if few:
+        bars = [curve["estimate"] - curve["low"], curve["high"] - curve["estimate"]]
+        ax.errorbar(curve[x], curve["estimate"], yerr=bars, fmt="none", color=color, capsize=3)
+    else:
+        ax.fill_between(curve[x], curve["low"], curve["high"], color=color, alpha=0.25,
+                        linewidth=0)
     return ax
 
 
