@@ -11,8 +11,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from acnoise_cli.train.episode_stats import EpisodeStats
-
 
 def evaluate(trainer, episodes: int) -> list[list[dict]]:
     """Per seed, `episodes` log rows of g(s) alone (none for a seed that diverged)."""
@@ -21,8 +19,8 @@ def evaluate(trainer, episodes: int) -> list[list[dict]]:
     # only its critic reads them).
     pad = np.zeros((n, trainer.agent_inputs - trainer.env.obs_dim))
     no_noise = np.zeros((n, trainer.env.action_dim))
-    return _play(trainer, episodes,
-                 lambda obs: trainer.agent.act(np.concatenate([obs, pad], axis=1), no_noise))
+    return trainer.play(
+        episodes, lambda obs: trainer.agent.act(np.concatenate([obs, pad], axis=1), no_noise))
 
 
 def open_loop(trainer, episodes: int) -> list[list[dict]] | None:
@@ -37,28 +35,6 @@ def open_loop(trainer, episodes: int) -> list[list[dict]] | None:
     env.rngs = [np.random.default_rng([seed, 3]) for seed in trainer.seeds]
     try:
         zero = np.zeros((len(trainer.seeds), env.action_dim))
-        return _play(trainer, episodes, lambda obs: zero.copy())
+        return trainer.play(episodes, lambda obs: zero.copy())
     finally:
         env.rngs = kept
-
-
-def _play(trainer, episodes: int, policy) -> list[list[dict]]:
-    """Per finished seed, `episodes` log rows of policy(scaled obs) -> actions, no learning."""
-    env, n = trainer.env, len(trainer.seeds)
-    playing = np.array([status == "finished" for status in trainer.loop.status])
-    rows: list[list[dict]] = [[] for _ in range(n)]
-    stats = EpisodeStats(n, env.action_dim, env.max_steps, env.force_limit)
-    obs = env.reset() * trainer.obs_scale
-    while any(len(rows[k]) < episodes for k in np.flatnonzero(playing)):
-        action = policy(obs)
-        action[~playing] = 0.0  # a diverged seed's weights may be NaN: keep its env sane
-        obs, reward, terminated, truncated = env.step(action)
-        obs = obs * trainer.obs_scale
-        stats.add(action, env.applied_force, reward)
-        done = terminated | truncated
-        if done.any():
-            for k, row in trainer.end_episodes(stats, terminated, done):
-                if playing[k] and len(rows[k]) < episodes:
-                    rows[k].append(row)
-            obs = env.reset(done) * trainer.obs_scale
-    return rows

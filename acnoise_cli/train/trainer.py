@@ -141,6 +141,30 @@ class BatchTrainer:
             self.agent.start_episodes(done)
         return finished
 
+    def play(self, episodes: int, policy: Callable[[np.ndarray], np.ndarray]
+             ) -> list[list[dict]]:
+        """The trainer with learning and noise off: per seed that finished training,
+        `episodes` log rows of actions = policy(scaled obs), with statistics of their own
+        (training's, and the agents, are left as they are)."""
+        env, n = self.env, len(self.seeds)
+        playing = np.array([status == "finished" for status in self.loop.status])
+        rows: list[list[dict]] = [[] for _ in range(n)]
+        stats = EpisodeStats(n, env.action_dim, env.max_steps, env.force_limit)
+        obs = env.reset() * self._scale
+        while any(len(rows[k]) < episodes for k in np.flatnonzero(playing)):
+            action = policy(obs)
+            action[~playing] = 0.0  # a diverged seed's weights may be NaN: keep its env sane
+            obs, reward, terminated, truncated = env.step(action)
+            obs = obs * self._scale
+            stats.add(action, env.applied_force, reward)
+            done = terminated | truncated
+            if done.any():
+                for k, row in self.end_episodes(stats, terminated, done):
+                    if playing[k] and len(rows[k]) < episodes:
+                        rows[k].append(row)
+                obs = env.reset(done) * self._scale
+        return rows
+
     def end_episodes(self, stats: EpisodeStats, terminated: np.ndarray, which: np.ndarray
                      ) -> list[tuple[int, dict]]:
         """(agent, log row) of each episode that ends where `which` is True, taken from
