@@ -48,18 +48,17 @@ class BatchOutcome:
 def run_batch(spec: RunSpec, seeds: list[int], episodes: int,
               runs: list[SeedRun] | None = None, progress: ProgressFn | None = None,
               checkpoints: CheckpointRule = NO_CHECKPOINTS,
-              start_from: Snapshot | None = None, eval_episodes: int | None = None
-              ) -> BatchOutcome:
+              start_from: Snapshot | None = None) -> BatchOutcome:
     """Train len(seeds) agents together for `episodes` episodes each (from a loaded
     checkpoint if given), then play each finished one `eval_episodes` times without noise
-    (by default the spec's budget says how many)."""
+    (as many as the spec's budget says)."""
     trainer = BatchTrainer(spec, seeds, episodes)
     if start_from is not None:
         resume(trainer, start_from, runs)
     log = None if runs is None else (lambda k, row: runs[k].append_episode(row))
     start = time.perf_counter()
     steps_before = trainer.loop.steps
-    n_eval = spec.budget.eval_episodes if eval_episodes is None else eval_episodes
+    n_eval = spec.budget.eval_episodes
     # Overflow on the way to NaN is expected of a diverging agent: it is caught and reported.
     with np.errstate(over="ignore", invalid="ignore"):
         _loop(trainer, log, progress, checkpoints, seeds)

@@ -54,13 +54,9 @@ def _make_agent(algo: AlgoSpec, setup: Setup, env, rngs: list[np.random.Generato
 
 
 def check_buildable(spec: RunSpec) -> None:
-    """Build one env, noise and agent of the run: bad dt or algorithm options fail here,
-    before anything is written."""
-    rngs = [np.random.default_rng(0)]
-    env = make_batch_env(spec.task, spec.effective.setup, rngs)
-    _scale(spec.task, env.obs_dim)
-    _make_agent(spec.algo, spec.effective.setup, env, rngs,
-                _noise_view(spec.algo, _make_noise(spec.noise, env, rngs)))
+    """Build the run's trainer for one seed: bad dt or algorithm options fail here, before
+    anything is written."""
+    BatchTrainer(spec, spec.seeds[:1], spec.episodes, fused=False)
 
 
 class BatchTrainer:
