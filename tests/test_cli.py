@@ -138,3 +138,18 @@ def test_off_a_terminal_progress_is_a_plain_line_per_arm(capsys):
     assert lines[0].startswith("a: 2/4 episodes, ETA ") and lines[0].endswith("recent return 10.0")
     assert lines[-1] == "b: 2/2 episodes, ETA done, recent return -1.0"
     assert not any("\x1b" in line or "━" in line for line in lines)  # no rich redraws
+
+
+def test_episodes_found_done_count_but_do_not_speed_up_the_eta(capsys, monkeypatch):
+    """A resumed run reports its checkpoint's episodes as NaN-scored: they count towards the
+    total, but the rate (hence the ETA) is of the episodes trained in this process."""
+    from acnoise_cli.cli import console as console_mod
+
+    now = [0.0]
+    monkeypatch.setattr(console_mod.time, "monotonic", lambda: now[0])
+    with console_mod.parallel_progress(["a"], [100], interval_s=1e9) as on_episodes:
+        on_episodes("a", 80, float("nan"))  # from a checkpoint
+        now[0] = 10.0
+        on_episodes("a", 10, 5.0)  # 10 episodes in 10 s: 10 left, 10 s to go
+    line = capsys.readouterr().err.splitlines()[-1]
+    assert line == "a: 90/100 episodes, ETA 0:00:10, recent return 5.0"

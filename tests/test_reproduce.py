@@ -113,7 +113,7 @@ def test_plot_redraws_with_iqm_over_simulated_time(cli, tmp_path):
     assert code == 2 and "valid statistic: mean, iqm" in err
 
 
-def test_a_long_arm_is_split_by_seeds_over_idle_workers():
+def test_cart_pole_arms_are_split_seed_by_seed_after_the_costlier_pieces():
     from acnoise_cli.experiments.panels import build_panel
     from acnoise_cli.experiments.schedule import expected_cost, schedule
 
@@ -121,9 +121,27 @@ def test_a_long_arm_is_split_by_seeds_over_idle_workers():
     fine, white = arms["autocorrelated"], arms["white"]
     assert expected_cost(fine) > 5 * expected_cost(white)  # 10× the steps per episode
     pieces = schedule([white, fine], workers=2)
-    assert [p.label for p in pieces] == [fine.label, fine.label, white.label]
-    assert pieces[0].seeds + pieces[1].seeds == fine.seeds and pieces[2].seeds == white.seeds
+    assert [p.label for p in pieces] == [fine.label] * 10 + [white.label] * 10
+    assert [p.seeds for p in pieces] == [[s] for s in fine.seeds] + [[s] for s in white.seeds]
     assert schedule([white, fine], workers=1) == [fine, white]  # one worker: nothing to split
+
+
+def test_acer_arms_stay_whole_unless_one_outweighs_a_workers_share():
+    from acnoise_cli.experiments.panels import build_panel
+    from acnoise_cli.experiments.schedule import expected_cost, schedule
+
+    cheetah = build_panel("fig3a", ["profile=quick"]).arms
+    cart = build_panel("fig3b", ["profile=quick"]).arms
+    jobs = [*cheetah.values(), *cart.values()]
+    pieces = schedule(jobs, workers=2)
+    assert [p.seeds for p in pieces[:2]] == [list(range(10))] * 2  # ACER first, batched
+    assert len(pieces) == 2 + 20
+    costs = [expected_cost(p) for p in pieces]
+    assert costs == sorted(costs, reverse=True)
+    # With four workers, Half-Cheetah's arm (3.2 shares) goes in three slices of its seeds.
+    split = schedule([cheetah["white"], cart["white"]], workers=4)
+    assert [p.seeds for p in split if p.algo.name == "acer"] == [[3, 4, 5, 6], [0, 1, 2],
+                                                                [7, 8, 9]]
 
 
 def test_split_arms_give_the_same_numbers_as_one_process(cli, tmp_path):

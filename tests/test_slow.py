@@ -45,14 +45,14 @@ def _final(root, dt):
     return finals, est[0], low[0], high[0]
 
 
-def test_coarse_white_noise_swings_up_and_balances_on_the_quick_profile(cli, tmp_path):
+def test_coarse_white_noise_swings_up_and_balances_in_4000_episodes(cli, tmp_path):
     """Paper's first row (δ = 0.1, σ = 2, M = 1), 4000 episodes × 10 seeds: ~30 s here.
 
     The mean over seeds, and its CI's lower end above 0. Not vacuous: at 1000 episodes
     the mean is still below 0; and a seed that falls into one of the basins (pushing off
     the track within a second, or holding the pole still) costs the mean ~30.
     """
-    code, _, err = cli("train", "policy=white", "dt=0.1", "profile=quick",
+    code, _, err = cli("train", "policy=white", "dt=0.1", "episodes=4000",
                        f"results_dir={tmp_path}")
     assert code == 0, err
     finals, mean, low, high = _final(tmp_path, 0.1)
@@ -100,11 +100,11 @@ def test_acer_learns_cart_pole_in_a_third_of_the_actor_critics_episodes(cli, tmp
     classic actor-critic, δ = 0.1, white, 10 seeds each: the median episode at which a
     seed's 10-episode mean first reaches 100 is at most a third of the actor-critic's, and
     ACER's final return (500 episodes) is no lower than the actor-critic's at its own
-    plateau (the quick profile's 4000), by the CIs. ~40 minutes here."""
+    plateau (4000 episodes), by the CIs. ~40 minutes here."""
     code, _, err = cli("train", *ACER_CARTPOLE, f"results_dir={tmp_path}")
     assert code == 0, err
     code, _, err = cli("train", "algo=actor_critic", "policy=white", "dt=0.1",
-                       "profile=quick", "eval_episodes=0", f"results_dir={tmp_path}")
+                       "episodes=4000", "eval_episodes=0", f"results_dir={tmp_path}")
     assert code == 0, err
     acer_hits, acer_finals = _episodes_to_100(tmp_path, "acer")
     ac_hits, ac_finals = _episodes_to_100(tmp_path, "actor_critic")

@@ -59,6 +59,7 @@ def test_kill_9_then_rerun_equals_the_uninterrupted_run(cli, tmp_path):
     assert meta["status"] == "running", "the run finished before it was killed"
     code, _, err = cli(*TRAIN, f"results_dir={root}")
     assert code == 0, err
+    assert "1000/1000 episodes, ETA done" in err  # the checkpoint's episodes count as done
     pd.testing.assert_frame_equal(returns(root), returns(tmp_path / "whole"))
     assert json.loads((seed_dirs(root)[0] / "meta.json").read_text())["resumed"]
 

@@ -91,7 +91,7 @@ def parallel_progress(labels: list[str], totals: list[int], window: int = 20,
         with _plain_progress(labels, totals, recent_return, interval_s) as advance:
             def on_plain(label: str, count: int, mean_return: float) -> None:
                 remember(label, count, mean_return)
-                advance(label, count)
+                advance(label, count, reused=not np.isfinite(mean_return))
 
             yield on_plain
         return
@@ -108,9 +108,9 @@ def parallel_progress(labels: list[str], totals: list[int], window: int = 20,
 
 @contextmanager
 def _plain_progress(labels, totals, recent_return, interval_s: float):
-    """advance(label, count); prints 'label: done/total episodes, ETA, recent return' lines
+    """advance(label, count, reused); prints 'label: done/total episodes, ETA, recent return' lines
     for every label at most every interval_s seconds, and once more at the end."""
-    done = dict.fromkeys(labels, 0)
+    done, reused_so_far = dict.fromkeys(labels, 0), dict.fromkeys(labels, 0)
     goal = dict(zip(labels, totals, strict=True))
     start = time.monotonic()
     last = [start]
@@ -118,7 +118,8 @@ def _plain_progress(labels, totals, recent_return, interval_s: float):
     def report() -> None:
         elapsed = time.monotonic() - start
         for label in labels:
-            rate = done[label] / elapsed if elapsed > 0 else 0.0
+            # Episodes found done (a finished run, a checkpoint) took no time in this run.
+            rate = (done[label] - reused_so_far[label]) / elapsed if elapsed > 0 else 0.0
             eta = (f"{_clock((goal[label] - done[label]) / rate)}" if rate > 0
                    else "–") if done[label] < goal[label] else "done"
             console.print(f"{label}: {done[label]}/{goal[label]} episodes, ETA {eta}, "
@@ -126,8 +127,9 @@ def _plain_progress(labels, totals, recent_return, interval_s: float):
                           soft_wrap=True)
         last[0] = time.monotonic()
 
-    def advance(label: str, count: int) -> None:
+    def advance(label: str, count: int, reused: bool = False) -> None:
         done[label] += count
+        reused_so_far[label] += count * reused
         if time.monotonic() - last[0] >= interval_s:
             report()
 

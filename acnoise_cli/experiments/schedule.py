@@ -76,10 +76,10 @@ def _train_arm(job: RunSpec, queue, parent_pid: int) -> None:
 
 
 # Rough CPU cost of one agent-step per algorithm, relative to the compiled Cart-Pole
-# actor-critic (~2.1 µs in a real run here; ACER on Half-Cheetah, one update of 256 windows
-# per step, ~2.5 ms at B = 10 in Fig. 3a's runs): only used to split and order the work,
-# never in a result.
-STEP_COST = {"actor_critic": 1.0, "acer": 1000.0}
+# actor-critic (~10 µs at δ = 0.01; ACER on Half-Cheetah and the humanoid, one update of
+# 256 windows per step at B = 10: ~3–4 ms per agent-step; `make reproduce`'s arms in
+# docs/results.md): only used to split and order the work, never in a result.
+STEP_COST = {"actor_critic": 1.0, "acer": 300.0}
 
 
 def expected_cost(job: RunSpec) -> float:
@@ -89,18 +89,34 @@ def expected_cost(job: RunSpec) -> float:
     return steps * STEP_COST.get(job.algo.name, 1.0)
 
 
+def splits_freely(job: RunSpec) -> bool:
+    """Whether the arm's seeds cost as much apart as batched: the compiled Cart-Pole loop
+    steps each agent in its own iteration (train.fused_loop). ACER's torch updates batch the
+    seeds (`make bench`: B = 10 replays over twice the windows per second of B = 1), so
+    its arms stay whole."""
+    return job.algo.name == "actor_critic" and job.task.name == "cartpole"
+
+
 def schedule(jobs: list[RunSpec], workers: int) -> list[RunSpec]:
     """The arms as pieces for `workers` processes, the costliest first.
 
-    An arm that costs more than a worker's fair share (total / workers) is split into
-    about cost / share slices of its seeds, so a long arm does not leave the other cores
-    idle (Fig. 3b: the δ = 0.01 arm costs ~10× the δ = 0.1 one). Seeds are independent,
-    so the numbers do not depend on the split.
+    With several workers, an arm that `splits_freely` is split seed by seed: its small
+    pieces, started last, fill the cores that the long pieces leave idle. Any other arm is
+    split only when it costs more than a worker's fair share (total / workers), into about
+    cost / share slices of its seeds, so that one long arm does not leave the other cores
+    idle. Seeds are independent, so the numbers do not depend on the split.
     """
-    share = sum(map(expected_cost, jobs)) / max(workers, 1)
-    pieces = [piece for job in jobs
-              for piece in split_seeds(job, round(expected_cost(job) / share) if share else 1)]
+    if workers <= 1:
+        return sorted(jobs, key=expected_cost, reverse=True)
+    share = sum(map(expected_cost, jobs)) / workers
+    pieces = [piece for job in jobs for piece in split_seeds(job, _parts(job, share))]
     return sorted(pieces, key=expected_cost, reverse=True)
+
+
+def _parts(job: RunSpec, share: float) -> int:
+    if splits_freely(job):
+        return len(job.seeds)
+    return round(expected_cost(job) / share) if share else 1
 
 
 def run_arms(jobs: list[RunSpec], workers: int, progress=None) -> None:

@@ -55,6 +55,8 @@ def run_batch(spec: RunSpec, seeds: list[int], episodes: int,
     trainer = BatchTrainer(spec, seeds, episodes)
     if start_from is not None:
         resume(trainer, start_from, runs)
+        if progress is not None:  # the checkpoint's episodes: done, not scored (NaN)
+            progress(sum(map(len, trainer.loop.returns)), float("nan"))
     log = None if runs is None else (lambda k, row: runs[k].append_episode(row))
     start = time.perf_counter()
     steps_before = trainer.loop.steps

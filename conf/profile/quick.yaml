@@ -1,13 +1,15 @@
-# Minutes on a laptop: the budget `make reproduce` runs (its measured time: docs/results.md).
-# Cart-Pole: where the δ = 0.1 white arm swings up and balances (the δ = 0.01 arm costs 10×
-# more per episode and is still learning there). The ACER tasks replay 256 windows per
-# seed and step (the authors' intensity), so they get few episodes: enough to see learning
-# start, too few to judge the paper's claims (docs/results.md has the longer runs).
+# The budget `make reproduce` runs: all of Fig. 3 in about ten minutes on 2 cores (its
+# measured time: docs/results.md), so the sizes are set by that time, never by a result.
+# Cart-Pole: where the δ = 0.1 white arm swings up and balances and the δ = 0.01 arm (10×
+# the steps per episode) has begun to. The ACER tasks replay 256 windows per seed and step
+# (the authors' intensity), so they get few episodes: enough to run the whole chain and
+# see learning start, too few to judge the paper's claims (docs/results.md has the longer
+# runs; the `paper` profile is for those).
 name: quick
 episodes:
-  cartpole: 4000
+  cartpole: 2500
   half_cheetah: 10
-  humanoid: 50
+  humanoid: 20
   walker: 200
   dmc_cartpole_swingup: 100
   dmc_cheetah_run: 100
