@@ -170,3 +170,24 @@ def test_reproduce_takes_overrides_only_the_panels_algorithm_knows(cli, tmp_path
                        f"results_dir={tmp_path / 'other'}")
     assert code == 2 and "fig3b: unknown setting 'algo.optimizer'" in err
     assert not (tmp_path / "other" / "runs").exists()
+
+
+def test_every_panel_keeps_its_episode_ticks_when_only_one_has_a_temperature_row():
+    from acnoise_cli.analysis.drawing import plot_fig3
+    from acnoise_cli.core.columns import SMOOTHNESS_PANEL, TEMPERATURE_PANEL
+
+    curve = pd.DataFrame({"episode": [10, 20, 30], "estimate": [1.0, 2.0, 3.0],
+                          "low": [0.5, 1.5, 2.5], "high": [1.5, 2.5, 3.5], "n_seeds": 10})
+    plain = {"return": curve, SMOOTHNESS_PANEL: curve}
+    curves = {"fig3b": {"white": plain}, "fig3c": {"white": {**plain, TEMPERATURE_PANEL: curve}}}
+    fig = plot_fig3(curves, titles={}, missing=[])
+    fig.canvas.draw()
+
+    def labelled(ax):
+        ticks = ax.xaxis.get_major_ticks()
+        return any(t.label1.get_visible() and t.label1.get_text() for t in ticks)
+
+    axes = fig.axes  # row by row: fig3b, fig3c on each of the three rows
+    assert labelled(axes[2]), "fig3b's lowest drawn row has no episode ticks"
+    assert not labelled(axes[3]), "fig3c's middle row should leave its ticks to the row below"
+    assert labelled(axes[5])

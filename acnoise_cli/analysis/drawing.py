@@ -116,6 +116,8 @@ def plot_fig3(curves: dict[str, dict[str, dict[str, pd.DataFrame]]], titles: dic
             _plot_temperature(curves[panel] if panel in thermal else {}, axes[2][col], x)
             if panel in thermal:  # the x axis is labelled once, under the lowest row
                 bottom.set_xlabel("")
+            else:  # sharex hides all but the lowest row's ticks, and this column has no third
+                bottom.xaxis.set_tick_params(labelbottom=True)
     return fig
 
 
