@@ -1,8 +1,10 @@
 """Regression anchor: smoke runs whose returns must stay bit-identical on the pinned stack.
 
 The anchor (tests/anchor.json) records the SHA-256 of each run's returns with the
-constraints.txt it was recorded under. A change of code that moves any number, on the
-same pins, fails here; re-record deliberately, with a commit that says why:
+constraints.txt it was recorded under, per CPU kind: torch's float results depend on the
+kernels the CPU runs (the compiled actor-critic's do not, so far). A change of code that
+moves any number, on the same pins and CPU kind, fails here; re-record deliberately, with a
+commit that says why (it keeps the other CPU kinds' records):
 
     .venv/bin/python tests/test_anchor.py --record
 """
@@ -46,9 +48,22 @@ def _returns_digest(overrides: list[str], seeds: list[int], episodes: int) -> st
     return hashlib.sha256(np.asarray(out.returns, dtype=np.float64).tobytes()).hexdigest()
 
 
+def cpu_kind() -> str:
+    """'x86_64 AuthenticAMD AVX512': architecture, vendor, and the vector kernels torch uses."""
+    import torch
+
+    info = Path("/proc/cpuinfo")
+    lines = info.read_text().splitlines() if info.is_file() else []
+    vendor = next((line.split(":", 1)[1].strip() for line in lines
+                   if line.startswith("vendor_id")), platform.processor() or "unknown")
+    return f"{platform.machine()} {vendor} {torch.backends.cpu.get_cpu_capability()}"
+
+
 def _record() -> None:
-    anchor = {"pins": _pins(), "machine": platform.machine(),
-              "returns_sha256": {name: _returns_digest(*run) for name, run in RUNS.items()}}
+    anchor = json.loads(ANCHOR.read_text()) if ANCHOR.is_file() else {}
+    records = anchor.get("returns_sha256", {}) if anchor.get("pins") == _pins() else {}
+    records[cpu_kind()] = {name: _returns_digest(*run) for name, run in RUNS.items()}
+    anchor = {"pins": _pins(), "returns_sha256": records}
     ANCHOR.write_text(json.dumps(anchor, indent=2) + "\n")
 
 
@@ -58,10 +73,13 @@ def test_smoke_returns_are_bit_identical_to_the_anchor(name):
     assert anchor["pins"] == _pins(), ("constraints.txt changed since the anchor was "
                                        "recorded: re-record it (module docstring)")
     installed = {n: metadata.version(n).split("+")[0] for n in PINNED}  # 2.13.0+cpu: 2.13.0
-    if installed != anchor["pins"] or platform.machine() != anchor["machine"]:
-        pytest.skip(f"the anchor holds on {anchor['machine']} with constraints.txt's pins; "
-                    f"installed: {platform.machine()}, {installed}")
-    assert _returns_digest(*RUNS[name]) == anchor["returns_sha256"][name]
+    if installed != anchor["pins"]:
+        pytest.skip(f"the anchor holds with constraints.txt's pins; installed: {installed}")
+    records = anchor["returns_sha256"]
+    if cpu_kind() not in records:
+        pytest.skip(f"no anchor recorded on this CPU kind ({cpu_kind()}; recorded: "
+                    f"{', '.join(records)}): record one (module docstring)")
+    assert _returns_digest(*RUNS[name]) == records[cpu_kind()][name]
 
 
 if __name__ == "__main__" and sys.argv[1:] == ["--record"]:

@@ -333,13 +333,13 @@ def test_an_unknown_logger_is_one_line_and_writes_nothing(cli, tmp_path):
 def test_settings_added_later_leave_existing_run_names_alone():
     """policy.correlation_time_s and policy.power, while null, are out of the hash: a store
     written before they existed keeps its names, so its runs are reused and resumed (the
-    names below are those of commit fb44f00)."""
+    names below are those of commit fb44f00, whose quick profile gave Cart-Pole 4000 episodes)."""
     from acnoise_cli.config.compose import compose_config
     from acnoise_cli.config.effective import budget_episodes, target_dt
     from acnoise_cli.config.store_names import config_dir
 
     names = []
-    for overrides in (["task=cartpole"], ["task=half_cheetah", "policy=white"],
+    for overrides in (["task=cartpole", "episodes=4000"], ["task=half_cheetah", "policy=white"],
                       ["task=walker", "algo=acer", "policy=ou"]):
         cfg = compose_config(overrides)
         names.append(config_dir(Path("r"), cfg, target_dt(cfg), budget_episodes(cfg)).name)
