@@ -272,7 +272,7 @@ def render(out_dir: Path, statistic: str | None = None, x: str | None = None,
     return [*save_figure(fig, out_dir / f"{manifest['figure']}.png"), csv, md]
 
 
-def _learner(store: dict | str) -> str:
+def learner(store: dict | str) -> str:
     """'acer, density marginal': an arm's algorithm and density, from its stored config."""
     configs = sorted(arm_path(store).glob("seed*/config.yaml"))
     if not configs:
@@ -288,7 +288,7 @@ def _markdown(manifest: dict, data: dict) -> str:
         lines += [f"## {panel}: {meta['title']}", "", f"Paper: {meta['claim']}", ""]
         stores = manifest["panels"][panel]
         runs = "; ".join(f"{arm} `{arm_path(store).name}`" for arm, store in stores.items())
-        learners = sorted({_learner(store) for store in stores.values()})
+        learners = sorted({learner(store) for store in stores.values()})
         lines += [f"Runs: {runs}", "", f"Learner: {', '.join(learners)}.", ""]
         lines += [f"- {line}" for line in _verdict(table)]
         excluded = [f"{r.arm}: {r.excluded_seeds}" for r in table.itertuples()

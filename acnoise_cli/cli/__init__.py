@@ -132,19 +132,57 @@ def plot_cmd(
 
     * `acnoise plot results/fig3 --statistic iqm --x sim_time_s`
     """
+    from acnoise_cli.analysis.fig3 import render
+    from acnoise_cli.store.files import check_writable
+
+    manifest = _read_figure(path)
+    check_writable(path, "path")
+    for out in render(path, statistic, x, manifest):
+        typer.echo(str(out))
+
+
+def _read_figure(path: Path) -> dict:
+    """A figure directory's manifest, or one line saying what `path` should be."""
     import json
 
-    from acnoise_cli.analysis.fig3 import render
     from acnoise_cli.experiments.panels import complete_manifest
-    from acnoise_cli.store.files import check_writable
 
     if not (path / "figure.json").is_file():
         raise UserError(f"{path} has no figure.json; give a directory that "
                         "`acnoise reproduce` wrote, e.g. results/fig3")
-    check_writable(path, "path")
-    manifest = complete_manifest(json.loads((path / "figure.json").read_text()))
-    for out in render(path, statistic, x, manifest):
-        typer.echo(str(out))
+    return complete_manifest(json.loads((path / "figure.json").read_text()))
+
+
+@app.command("compare")
+def compare_cmd(
+    a: Annotated[Path, typer.Argument(help="Figure directory A, e.g. results/marginal/fig3b")],
+    b: Annotated[Path, typer.Argument(help="Figure directory B, e.g. results/conditional/fig3b")],
+    out: Annotated[Path | None, typer.Option(
+        help="Also write the comparison to this markdown file")] = None,
+) -> None:
+    """Compare two figures' runs arm by arm, seeds paired: B − A in final return and in
+    episodes to the threshold, with 95 % bootstrap CIs.
+
+    Example, the conditional density against the paper's marginal one on Fig. 3b:
+
+    * `acnoise reproduce fig3b results_dir=results/marginal`
+
+    * `acnoise reproduce fig3b algo.density=conditional results_dir=results/conditional`
+
+    * `acnoise compare results/marginal/fig3b results/conditional/fig3b`
+    """
+    from acnoise_cli.analysis.compare import compare_figures
+    from acnoise_cli.store.files import atomic_write_text, check_writable
+
+    manifests = _read_figure(a), _read_figure(b)
+    if out is not None:
+        if out.suffix != ".md":
+            raise UserError(f"--out {out} must end in .md (the comparison is markdown)")
+        check_writable(out.parent, "--out's directory")
+    text = compare_figures(*manifests, labels=(str(a), str(b)))
+    typer.echo(text)
+    if out is not None:
+        atomic_write_text(out, text)
 
 
 @app.command("runs")
