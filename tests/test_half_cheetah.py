@@ -51,10 +51,15 @@ def test_resume_from_a_checkpoint_is_bit_identical(assert_resume_is_bit_identica
                                     "policy.M=3", "task.env.duration=0.4"], steps=25)
 
 
-def test_the_settotalmass_notice_is_dropped_and_other_warnings_still_shown(capfd):
-    import mujoco
+def test_the_settotalmass_notice_is_dropped_and_other_warnings_still_shown():
+    """In a new process: MuJoCo prints the notice at the first model a process compiles."""
+    import subprocess
+    import sys
 
-    GymBatch("HalfCheetah-v5", 0.02, [np.random.default_rng(0)], 1.0, 1.0)
-    mujoco.get_mju_user_warning()("something else went wrong")
-    err = capfd.readouterr().err
+    script = ("import numpy as np, mujoco\n"
+              "from acnoise_cli.envs.mujoco.gym import GymBatch\n"
+              "GymBatch('HalfCheetah-v5', 0.02, [np.random.default_rng(0)], 1.0, 1.0)\n"
+              "mujoco.get_mju_user_warning()('something else went wrong')\n")
+    err = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         timeout=120, check=True).stderr
     assert "settotalmass" not in err and "WARNING: something else went wrong" in err

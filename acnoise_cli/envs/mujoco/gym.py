@@ -93,6 +93,7 @@ def mujoco_env_spec(env_id: str) -> tuple[float, float | None]:
     own δ) of a gymnasium MuJoCo env with Box actions; ValueError for anything else."""
     import gymnasium as gym
 
+    quiet_known_mujoco_warnings()  # this is the first model a GymBatch compiles
     try:
         env = gym.make(env_id)
     except gym.error.Error as err:
@@ -132,7 +133,6 @@ class GymBatch(MujocoBatchEnv):
                     f"{env_id} has no step limit; set task.env.duration (s)")
             own_steps = max(1, int(round(own_duration / float(dt))))
         super().__init__(rngs, dt, duration, own_steps)
-        quiet_known_mujoco_warnings()
         self.envs = [gym.make(env_id, frame_skip=skip, **env_kwargs).unwrapped for _ in rngs]
         space = self.envs[0].action_space
         self._buffers(self.envs[0].observation_space.shape[0], space.shape[0])
