@@ -153,3 +153,23 @@ def test_episodes_found_done_count_but_do_not_speed_up_the_eta(capsys, monkeypat
         on_episodes("a", 10, 5.0)  # 10 episodes in 10 s: 10 left, 10 s to go
     line = capsys.readouterr().err.splitlines()[-1]
     assert line == "a: 90/100 episodes, ETA 0:00:10, recent return 5.0"
+
+
+def test_the_live_bar_counts_a_resumed_pieces_episodes_but_not_in_its_rate(monkeypatch):
+    """On a terminal: a second piece of an arm that resumes mid-run adds its checkpoint's
+    episodes to the bar, and the rate behind the ETA restarts instead of jumping."""
+    from acnoise_cli.cli import console as console_mod
+
+    now, bars = [0.0], []
+    monkeypatch.setattr(console_mod.console, "_force_terminal", True)
+    monkeypatch.setattr(console_mod.console, "get_time", lambda: now[0])
+    make_bar = console_mod._progress_bar
+    monkeypatch.setattr(console_mod, "_progress_bar", lambda: bars.append(make_bar()) or bars[0])
+    with console_mod.parallel_progress(["a"], [100]) as on_episodes:
+        for t, count, score in ((0, 10, 1.0), (10, 10, 1.0), (11, 50, float("nan")),
+                                (21, 10, 1.0), (31, 10, 1.0)):
+            now[0] = t
+            on_episodes("a", count, score)
+        task = bars[0].tasks[0]
+        assert task.completed == 90
+        assert task.speed == pytest.approx(1.0)  # 10 episodes in 10 s, the checkpoint's not

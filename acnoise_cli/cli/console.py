@@ -101,7 +101,14 @@ def parallel_progress(labels: list[str], totals: list[int], window: int = 20,
 
         def on_episodes(label: str, count: int, mean_return: float) -> None:
             remember(label, count, mean_return)
-            bar.update(tasks[label], advance=count, ret=recent_return(label))
+            task = tasks[label]
+            if np.isfinite(mean_return):
+                bar.update(task, advance=count, ret=recent_return(label))
+                return
+            # Episodes found done in a checkpoint (one per resumed piece of an arm, whenever
+            # that piece starts): counted, but the rate behind the ETA starts afresh.
+            done = next(t.completed for t in bar.tasks if t.id == task)
+            bar.reset(task, completed=done + count, ret=recent_return(label))
 
         yield on_episodes
 
