@@ -32,6 +32,7 @@ import numpy as np  # noqa: E402
 from acnoise_cli.config.compose import compose_config
 from acnoise_cli.config.specs import DENSITIES, resolve
 from acnoise_cli.envs.cartpole import CartPoleSwingUpBatch, CartPoleSwingUpEnv
+from acnoise_cli.envs.mujoco.gym import quiet_known_mujoco_warnings
 from acnoise_cli.train.jobs import run_batch
 from acnoise_cli.train.trainer import BatchTrainer
 
@@ -155,6 +156,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer steps (a rough look)")
     args = parser.parse_args()
+    quiet_known_mujoco_warnings()  # the SAC and env-alone rows make HalfCheetah-v5 directly
     scale = 0.25 if args.quick else 1.0
     reps = 2 if args.quick else 3
     rows = [("env alone, 10 envs", best_of(lambda: env_alone(steps=int(20_000 * scale)), reps),
