@@ -26,6 +26,9 @@ from acnoise_cli.config.specs import resolve
 ROOT = Path(__file__).resolve().parent.parent
 ANCHOR = Path(__file__).with_name("anchor.json")
 PINNED = ("numpy", "numba", "torch", "scipy", "gymnasium", "mujoco")
+# Runs whose digest is one for every CPU kind: the compiled actor-critic's was the same on an
+# Intel Xeon and an AMD EPYC. Torch's (ACER's) are recorded per CPU kind.
+PORTABLE = {"actor_critic_cartpole_smoke"}
 RUNS = {  # name: (overrides, seeds, episodes)
     "actor_critic_cartpole_smoke": (["profile=smoke"], [0, 1], 3),
     "acer_cartpole": (["algo=acer", "dt=0.1", "algo.memory=500", "algo.learning_starts=50",
@@ -62,7 +65,9 @@ def cpu_kind() -> str:
 def _record() -> None:
     anchor = json.loads(ANCHOR.read_text()) if ANCHOR.is_file() else {}
     records = anchor.get("returns_sha256", {}) if anchor.get("pins") == _pins() else {}
-    records[cpu_kind()] = {name: _returns_digest(*run) for name, run in RUNS.items()}
+    for name, run in RUNS.items():
+        records.setdefault("any" if name in PORTABLE else cpu_kind(), {})[name] = \
+            _returns_digest(*run)
     anchor = {"pins": _pins(), "returns_sha256": records}
     ANCHOR.write_text(json.dumps(anchor, indent=2) + "\n")
 
@@ -75,11 +80,12 @@ def test_smoke_returns_are_bit_identical_to_the_anchor(name):
     installed = {n: metadata.version(n).split("+")[0] for n in PINNED}  # 2.13.0+cpu: 2.13.0
     if installed != anchor["pins"]:
         pytest.skip(f"the anchor holds with constraints.txt's pins; installed: {installed}")
+    kind = "any" if name in PORTABLE else cpu_kind()
     records = anchor["returns_sha256"]
-    if cpu_kind() not in records:
-        pytest.skip(f"no anchor recorded on this CPU kind ({cpu_kind()}; recorded: "
+    if name not in records.get(kind, {}):
+        pytest.skip(f"no anchor recorded on this CPU kind ({kind}; recorded: "
                     f"{', '.join(records)}): record one (module docstring)")
-    assert _returns_digest(*RUNS[name]) == records[cpu_kind()][name]
+    assert _returns_digest(*RUNS[name]) == records[kind][name]
 
 
 if __name__ == "__main__" and sys.argv[1:] == ["--record"]:
