@@ -102,6 +102,16 @@ def test_plot_of_an_unwritable_figure_directory_is_one_line(cli, tmp_path, monke
     assert code == 2 and f"path={tmp_path} is not writable" in err
 
 
+@pytest.mark.parametrize("text", ["{}", "not json", "[1, 2]"])
+def test_plot_and_compare_of_a_malformed_figure_json_are_one_line(cli, tmp_path, text):
+    (tmp_path / "figure.json").write_text(text)
+    for args in (("plot", str(tmp_path)), ("compare", str(tmp_path), str(tmp_path))):
+        code, out, err = cli(*args)
+        assert code == 2 and out == "" and len(err.strip().splitlines()) == 1, err
+        assert "is not one that `acnoise reproduce` writes" in err
+    assert [p.name for p in tmp_path.iterdir()] == ["figure.json"]
+
+
 def _refuse(*args, **kwargs):
     raise PermissionError(13, "Permission denied")
 

@@ -45,27 +45,34 @@ def test_a_diverged_seed_is_left_out():
     assert set(comparable(table)["seed"]) == {0}
 
 
-def test_compare_cli_on_a_figure_and_itself_and_its_bad_input(cli, tmp_path):
-    code, _, err = cli("reproduce", "fig3b", "profile=smoke", "seeds=2",
-                       f"results_dir={tmp_path}")
-    assert code == 0, err
-    fig = str(tmp_path / "fig3b")
+def test_reproduce_under_both_densities_then_compare(cli, tmp_path):
+    """The flow of docs/running.md: the white arm is trained once and compares equal to
+    itself; the noisy arm is trained under each density."""
+    for extra in ([], ["algo.density=conditional", "--name", "fig3b-conditional"]):
+        code, _, err = cli("reproduce", "fig3b", "profile=smoke", "seeds=2",
+                           f"results_dir={tmp_path}", *extra)
+        assert code == 0, err
+    assert len(list((tmp_path / "runs").iterdir())) == 3  # white once, autocorrelated twice
+    assert (tmp_path / "fig3b-conditional" / "fig3b.png").is_file()
+    a, b = str(tmp_path / "fig3b"), str(tmp_path / "fig3b-conditional")
     out = tmp_path / "cmp.md"
-    code, text, err = cli("compare", fig, fig, "--out", str(out))
+    code, text, err = cli("compare", a, b, "--out", str(out))
     assert code == 0, err
     assert out.read_text().strip() == text.strip()
-    for arm in ("white", "autocorrelated"):
-        assert f"- {arm}, episodes 1–3: final return" in text
-        assert f"{arm}: A actor_critic, density marginal, B actor_critic, density marginal" in text
-    assert text.count("B − A +0.0 [+0.0, +0.0] (2 seeds paired)") == 2
-    first = next(line for line in text.splitlines() if "final return A" in line)
-    assert first.split("A ")[1].split(", B")[0] == first.split("B ")[1].split(";")[0]
+    assert "- white, episodes 1–3: final return" in text
+    assert ("autocorrelated: A actor_critic, density marginal, B actor_critic, density "
+            "conditional") in text
+    white = next(line for line in text.splitlines() if line.startswith("- white, episodes"))
+    assert "B − A +0.0 [+0.0, +0.0] (2 seeds paired)" in white
+    assert white.split("A ")[1].split(", B")[0] == white.split("B ")[1].split(";")[0]
     assert text.count("no seed reached it on both sides") == 2  # 3 episodes: never 100
 
     before = sorted(p.name for p in tmp_path.rglob("*"))
     bad_out = ("--out", str(tmp_path / "cmp.txt"))
-    for args, says in ((("compare", str(tmp_path), fig), "has no figure.json"),
-                       (("compare", fig, fig, *bad_out), "must end in .md")):
+    for args, says in ((("compare", str(tmp_path), a), "has no figure.json"),
+                       (("compare", a, b, *bad_out), "must end in .md"),
+                       (("reproduce", "fig3b", "profile=smoke", f"results_dir={tmp_path}",
+                         "--name", "x/y"), "--name 'x/y': give a plain directory name")):
         code, _, err = cli(*args)
         assert code == 2 and says in err and len(err.strip().splitlines()) == 1, err
     assert sorted(p.name for p in tmp_path.rglob("*")) == before

@@ -347,3 +347,18 @@ def test_settings_added_later_leave_existing_run_names_alone():
                      "walker-ou-dt0.03-751594e3"]
     cfg = compose_config(["task=cartpole", "policy.correlation_time_s=0.1"])  # set: identity
     assert config_dir(Path("r"), cfg, 0.1, 4000).name != names[0]
+
+
+@pytest.mark.parametrize("algo", ["acer", "actor_critic"])
+def test_a_white_arm_is_one_run_under_either_density_and_a_noisy_arm_is_two(algo):
+    """White noise gives the same numbers under both densities (tests/test_conditional.py):
+    `reproduce ... algo.density=conditional` reuses the marginal white arm, not retrains it."""
+    from acnoise_cli.config.compose import compose_config
+    from acnoise_cli.config.store_names import config_dir
+
+    def name(*overrides):
+        return config_dir(Path("r"), compose_config([f"algo={algo}", *overrides]), 0.1, 10).name
+
+    for policy in ("policy=white", "policy=autocorrelated"):
+        same = name(policy, "algo.density=marginal") == name(policy, "algo.density=conditional")
+        assert same == (policy == "policy=white"), policy

@@ -82,6 +82,9 @@ def reproduce_cmd(
     workers: Annotated[int | None, typer.Option(
         help="Parallel worker processes (default: the cores, at most one per seed; "
              "long arms are split by seeds over them)")] = None,
+    name: Annotated[str | None, typer.Option(
+        help="The figure's directory under results_dir (default: FIGURE), to keep figures "
+             "of other settings beside it")] = None,
 ) -> None:
     """Reproduce the paper's Fig. 3: train each panel's arms, then draw and judge them.
 
@@ -101,7 +104,8 @@ def reproduce_cmd(
 
     * `acnoise reproduce fig3b profile=smoke results_dir=/tmp/r`
 
-    * `acnoise reproduce fig3a algo.density=conditional` — learning that knows its noise
+    * `acnoise reproduce fig3a algo.density=conditional --name fig3a-conditional` — learning
+      that knows its noise, beside results/fig3a (`acnoise compare` the two)
 
     * `acnoise reproduce --list` (with overrides: the algorithm and density they give)
     """
@@ -112,7 +116,7 @@ def reproduce_cmd(
         given = [figure] if figure is not None and "=" in figure else []
         typer.echo(list_figures(given + list(overrides or [])))
         return
-    for path in reproduce(figure, list(overrides or []), workers, _train_job):
+    for path in reproduce(figure, list(overrides or []), workers, _train_job, name):
         typer.echo(str(path))
 
 
@@ -133,30 +137,39 @@ def plot_cmd(
     * `acnoise plot results/fig3 --statistic iqm --x sim_time_s`
     """
     from acnoise_cli.analysis.fig3 import render
-    from acnoise_cli.store.files import check_writable
 
-    manifest = _read_figure(path)
-    check_writable(path, "path")
+    manifest = _read_figure(path, writable=True)
     for out in render(path, statistic, x, manifest):
         typer.echo(str(out))
 
 
-def _read_figure(path: Path) -> dict:
-    """A figure directory's manifest, or one line saying what `path` should be."""
+def _read_figure(path: Path, writable: bool = False) -> dict:
+    """A figure directory's manifest (checked writable first, for a redraw), or one line
+    saying what `path` should be."""
     import json
 
     from acnoise_cli.experiments.panels import complete_manifest
+    from acnoise_cli.store.files import check_writable
 
     if not (path / "figure.json").is_file():
         raise UserError(f"{path} has no figure.json; give a directory that "
                         "`acnoise reproduce` wrote, e.g. results/fig3")
-    return complete_manifest(json.loads((path / "figure.json").read_text()))
+    if writable:
+        check_writable(path, "path")
+    try:
+        manifest = json.loads((path / "figure.json").read_text())
+        if not isinstance(manifest, dict) or not {"figure", "panels", "missing"} <= set(manifest):
+            raise ValueError("no figure, panels and missing")
+    except ValueError as err:  # JSONDecodeError included
+        raise UserError(f"{path / 'figure.json'} is not one that `acnoise reproduce` "
+                        f"writes ({err})") from None
+    return complete_manifest(manifest)
 
 
 @app.command("compare")
 def compare_cmd(
-    a: Annotated[Path, typer.Argument(help="Figure directory A, e.g. results/marginal/fig3b")],
-    b: Annotated[Path, typer.Argument(help="Figure directory B, e.g. results/conditional/fig3b")],
+    a: Annotated[Path, typer.Argument(help="Figure directory A, e.g. results/fig3b")],
+    b: Annotated[Path, typer.Argument(help="Figure directory B, e.g. results/fig3b-conditional")],
     out: Annotated[Path | None, typer.Option(
         help="Also write the comparison to this markdown file")] = None,
 ) -> None:
@@ -165,11 +178,11 @@ def compare_cmd(
 
     Example, the conditional density against the paper's marginal one on Fig. 3b:
 
-    * `acnoise reproduce fig3b results_dir=results/marginal`
+    * `acnoise reproduce fig3b`
 
-    * `acnoise reproduce fig3b algo.density=conditional results_dir=results/conditional`
+    * `acnoise reproduce fig3b algo.density=conditional --name fig3b-conditional`
 
-    * `acnoise compare results/marginal/fig3b results/conditional/fig3b`
+    * `acnoise compare results/fig3b results/fig3b-conditional`
     """
     from acnoise_cli.analysis.compare import compare_figures
     from acnoise_cli.store.files import atomic_write_text, check_writable

@@ -8,6 +8,7 @@ from acnoise_cli.analysis.fig3 import render
 from acnoise_cli.cli.console import console, parallel_progress
 from acnoise_cli.config.compose import compose_config, group_options
 from acnoise_cli.config.effective import progress_interval
+from acnoise_cli.core.errors import UserError
 from acnoise_cli.experiments.panels import (
     FIGURES,
     build_panel,
@@ -39,10 +40,23 @@ def list_figures(overrides: list[str] | None = None) -> str:
     return "\n".join(lines)
 
 
-def reproduce(target: str, overrides: list[str], workers: int | None, arm_job) -> list[Path]:
-    """Run target's panels that can run, say which cannot, and render what there is.
+def figure_dir_name(name: str | None, target: str) -> str:
+    """The figure's directory under results_dir: `name`, a plain directory name, or target."""
+    if name is None:
+        return target
+    if not name or name in (".", "..", "runs") or "/" in name or "\\" in name:
+        raise UserError(f"--name {name!r}: give a plain directory name such as "
+                        f"{target}-conditional (not empty, '.', '..', 'runs', or a path)")
+    return name
+
+
+def reproduce(target: str, overrides: list[str], workers: int | None, arm_job,
+              name: str | None = None) -> list[Path]:
+    """Run target's panels that can run, say which cannot, and render what there is, into
+    results_dir/name (default: results_dir/target).
 
     arm_job(cfg): what a Hydra launcher runs per arm (the `train` command's job)."""
+    out_name = figure_dir_name(name, target)
     names = panel_names(target)
     runnable = [n for n in names if trainable(n)]
     missing = [n for n in names if n not in runnable]
@@ -53,7 +67,7 @@ def reproduce(target: str, overrides: list[str], workers: int | None, arm_job) -
     # A panel's own config: an override only its algorithm knows (algo.optimizer=...) is valid.
     top = panels[0].cfg if panels else compose_config(overrides)
     results_dir = Path(top.results_dir)
-    out_dir = results_dir / target
+    out_dir = results_dir / out_name
     check_writable(out_dir)  # before any training, not after it
     if uses_hydra_launcher(overrides):  # e.g. a SLURM cluster: Hydra runs the arms as jobs
         for panel in panels:

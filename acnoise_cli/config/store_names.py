@@ -21,8 +21,11 @@ _NOT_IDENTITY = ("seed", "seeds", "results_dir", "device", "experiment", "profil
 # written before they existed keep their run names (and resume, and are reused).
 _IDENTITY_IF_SET = (("policy", "correlation_time_s"), ("policy", "power"))
 # algo.density replaced ACER's condition_on_noise (false in every earlier run): while it is
-# the paper's `marginal`, the hash sees what it saw before.
+# the paper's `marginal`, the hash sees what it saw before. White noise has no state to
+# condition on, and both densities give its runs the same numbers bit for bit
+# (tests/test_conditional.py), so its arms under either density are one run, trained once.
 _DEFAULT_DENSITY = "marginal"
+_STATELESS_NOISE = "white"
 
 def config_hash(cfg: DictConfig, episodes: int) -> str:
     """8 hex digits identifying everything that changes a run's numbers, budget included."""
@@ -33,6 +36,8 @@ def config_hash(cfg: DictConfig, episodes: int) -> str:
         if data.get(group, {}).get(key, "set") is None:
             del data[group][key]
     algo = data.get("algo", {})
+    if "density" in algo and data.get("policy", {}).get("kind") == _STATELESS_NOISE:
+        algo["density"] = _DEFAULT_DENSITY
     if algo.get("density", "unset") == _DEFAULT_DENSITY:
         del algo["density"]
         if algo.get("name") == "acer":
