@@ -165,6 +165,24 @@ def test_episodes_found_done_count_but_do_not_speed_up_the_eta(capsys, monkeypat
     assert line == "a: 90/100 episodes, ETA 0:00:10, recent return 5.0"
 
 
+def test_an_arm_that_waited_for_a_core_is_timed_from_its_own_start(capsys, monkeypatch):
+    """With one worker the arms run one after another: the second's rate is over its own
+    time (from its worker's start message), not since the first arm began."""
+    from acnoise_cli.cli import console as console_mod
+
+    now = [0.0]
+    monkeypatch.setattr(console_mod.time, "monotonic", lambda: now[0])
+    with console_mod.parallel_progress(["a", "b"], [100, 100], interval_s=1e9) as on_episodes:
+        on_episodes("a", 0, float("nan"))
+        now[0] = 100.0
+        on_episodes("a", 100, 1.0)
+        on_episodes("b", 0, float("nan"))  # b's worker starts once a is done
+        now[0] = 110.0
+        on_episodes("b", 10, 2.0)  # 10 episodes in 10 s: 90 left, 90 s to go
+    line = capsys.readouterr().err.splitlines()[-1]
+    assert line == "b: 10/100 episodes, ETA 0:01:30, recent return 2.0"
+
+
 def test_the_live_bar_counts_a_resumed_pieces_episodes_but_not_in_its_rate(monkeypatch):
     """On a terminal: a second piece of an arm that resumes mid-run adds its checkpoint's
     episodes to the bar, and the rate behind the ETA restarts instead of jumping."""

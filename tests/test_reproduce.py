@@ -191,3 +191,24 @@ def test_every_panel_keeps_its_episode_ticks_when_only_one_has_a_temperature_row
     assert labelled(axes[2]), "fig3b's lowest drawn row has no episode ticks"
     assert not labelled(axes[3]), "fig3c's middle row should leave its ticks to the row below"
     assert labelled(axes[5])
+
+
+def test_a_worker_sends_its_start_and_reused_episodes_apart_from_trained_ones():
+    """Reused episodes (NaN-scored) are never merged into a scored message, or the parent
+    would count them in the rate behind its ETA."""
+    import os
+    import queue
+
+    from acnoise_cli.experiments.schedule import _WorkerProgress
+
+    q = queue.Queue()
+    report = _WorkerProgress("arm", q, os.getppid(), interval=1e9)
+    report.start()
+    report(2, 5.0)
+    report(80, float("nan"))  # a piece resuming: its checkpoint's episodes
+    report(3, 1.0)
+    report.flush()
+    messages = [q.get_nowait() for _ in range(q.qsize())]
+    assert messages[0][:2] == ("arm", 0) and messages[2][:2] == ("arm", 80)
+    assert messages[1] == ("arm", 2, 5.0) and messages[3] == ("arm", 3, 1.0)
+    assert all(m[2] != m[2] for m in (messages[0], messages[2]))  # NaN

@@ -116,15 +116,19 @@ def parallel_progress(labels: list[str], totals: list[int], window: int = 20,
 @contextmanager
 def _plain_progress(labels, totals, recent_return, interval_s: float):
     """advance(label, count, reused); prints 'label: done/total episodes, ETA, recent return' lines
-    for every label at most every interval_s seconds, and once more at the end."""
+    for every label at most every interval_s seconds, and once more at the end.
+
+    A label's rate is timed from its first message: from then if that is a start (count 0,
+    a worker beginning the arm, which may have waited for a core), else from the start."""
     done, reused_so_far = dict.fromkeys(labels, 0), dict.fromkeys(labels, 0)
     goal = dict(zip(labels, totals, strict=True))
     start = time.monotonic()
-    last = [start]
+    last, began = [start], {}
 
     def report() -> None:
-        elapsed = time.monotonic() - start
+        now = time.monotonic()
         for label in labels:
+            elapsed = now - began.get(label, start)
             # Episodes found done (a finished run, a checkpoint) took no time in this run.
             rate = (done[label] - reused_so_far[label]) / elapsed if elapsed > 0 else 0.0
             eta = (f"{_clock((goal[label] - done[label]) / rate)}" if rate > 0
@@ -135,6 +139,7 @@ def _plain_progress(labels, totals, recent_return, interval_s: float):
         last[0] = time.monotonic()
 
     def advance(label: str, count: int, reused: bool = False) -> None:
+        began.setdefault(label, time.monotonic() if count == 0 else start)
         done[label] += count
         reused_so_far[label] += count * reused
         if time.monotonic() - last[0] >= interval_s:

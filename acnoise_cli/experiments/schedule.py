@@ -49,17 +49,27 @@ class _WorkerProgress:
         # the work for the next run.
         if os.getppid() != self.parent_pid:
             raise SystemExit(f"{self.label}: the reproduce process is gone; stopping")
+        if not math.isfinite(mean_return):  # episodes found done (reused): a message of their
+            self.flush()                    # own, or the parent would time them as trained
+            self._put(count, float("nan"))
+            return
         self.count += count
-        if math.isfinite(mean_return):  # NaN: episodes of finished runs, reused, unscored
-            self.total += count * mean_return
-            self.scored += count
+        self.total += count * mean_return
+        self.scored += count
         if time.monotonic() - self.last >= self.interval:
             self.flush()
 
+    def start(self) -> None:
+        """Tell the parent this piece starts now (no episodes): its ETA clock for the arm."""
+        self._put(0, float("nan"))
+
+    def _put(self, count: int, mean_return: float) -> None:
+        if self.queue is not None:
+            self.queue.put((self.label, count, mean_return))
+
     def flush(self) -> None:
-        if self.count and self.queue is not None:
-            mean = self.total / self.scored if self.scored else float("nan")
-            self.queue.put((self.label, self.count, mean))
+        if self.count:
+            self._put(self.count, self.total / self.scored)
         self.count = self.scored = 0
         self.total = 0.0
         self.last = time.monotonic()
@@ -71,6 +81,7 @@ def _train_arm(job: RunSpec, queue, parent_pid: int) -> None:
     # One worker per core: torch's own threads would contend with the other workers.
     torch.set_num_threads(1)
     report = _WorkerProgress(job.label, queue, parent_pid)
+    report.start()
     train(job, progress=report)
     report.flush()
 
