@@ -362,3 +362,16 @@ def test_a_white_arm_is_one_run_under_either_density_and_a_noisy_arm_is_two(algo
     for policy in ("policy=white", "policy=autocorrelated"):
         same = name(policy, "algo.density=marginal") == name(policy, "algo.density=conditional")
         assert same == (policy == "policy=white"), policy
+
+
+def test_the_git_state_is_read_once_per_process(monkeypatch):
+    """A run's meta names the commit its process loaded: a commit made during a long
+    reproduce does not relabel the arms that start after it."""
+    from acnoise_cli.store import results
+
+    results._git_state.cache_clear()
+    calls, real = [], results.subprocess.run
+    monkeypatch.setattr(results.subprocess, "run", lambda *a, **k: calls.append(a) or real(*a, **k))
+    first, second = results._git_state(), results._git_state()
+    results._git_state.cache_clear()
+    assert first == second and len(calls) == 2  # rev-parse and status, once

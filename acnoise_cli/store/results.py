@@ -14,6 +14,7 @@ seeds are locked per process (store.locks), and store.load reads it all back int
 from __future__ import annotations
 
 import csv
+import functools
 import io
 import json
 import platform
@@ -34,6 +35,9 @@ BASELINE = "baseline.csv"  # the task's motion primitive alone (a zero correctio
 _VERSIONED = ("acnoise", "numpy", "torch", "gymnasium", "mujoco", "hydra-core", "pandas")
 
 
+# Once per process, at its first run: a commit made while it trains (the code it runs is
+# what it loaded) does not relabel its later runs.
+@functools.cache
 def _git_state() -> dict[str, object]:
     repo = Path(__file__).resolve().parents[2]
     try:
@@ -62,7 +66,7 @@ def now() -> str:
 
 def new_meta(seed: int) -> dict[str, object]:
     """The run context saved beside the data: how to make these numbers again."""
-    return {"command": sys.argv, "seed": seed, **_git_state(), "versions": _versions(),
+    return {"command": sys.argv, "seed": seed, **dict(_git_state()), "versions": _versions(),
             "python": platform.python_version(), "host": socket.gethostname(),
             "start": now(), "end": None, "status": "running"}
 
