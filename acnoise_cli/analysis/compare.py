@@ -13,13 +13,13 @@ import numpy as np
 import pandas as pd
 
 from acnoise_cli.analysis.aggregate import (
-    bootstrap_ci,
     episodes_to_threshold,
     final_by_seed,
     paired_difference,
     seed_matrix,
+    summarize,
 )
-from acnoise_cli.analysis.fig3 import arm_runs, learner
+from acnoise_cli.analysis.fig3 import arm_runs, learner, threshold_name
 from acnoise_cli.core.errors import UserError
 
 
@@ -44,21 +44,20 @@ def compare_arm(a: pd.DataFrame, b: pd.DataFrame, meta: dict, rng: np.random.Gen
     """B − A for one arm over their common episodes: final return and episodes to threshold."""
     episodes = common_episodes(a, b)
     a, b = a[a["episode"] <= episodes], b[b["episode"] <= episodes]
-    finals = {side: final_by_seed(runs) for side, runs in (("a", a), ("b", b))}
-    row = {"episodes": episodes, "n_a": len(finals["a"]), "n_b": len(finals["b"])}
+    row = {"episodes": episodes}
     side_seed = int(rng.integers(2**63))  # one stream per side: equal runs, equal CIs
-    for side, scores in finals.items():
-        est, low, high = bootstrap_ci(scores.to_numpy()[:, None], "mean",
-                                      np.random.default_rng(side_seed))
-        row |= {f"final_{side}": est[0], f"final_{side}_low": low[0], f"final_{side}_high": high[0]}
-    row |= {f"final_{k}": v for k, v in paired_difference(finals["b"], finals["a"], rng).items()}
+    threshold = np.nan if meta["threshold"] is None else meta["threshold"]
+    for side, runs in (("a", a), ("b", b)):
+        s = summarize(runs, np.random.default_rng(side_seed), threshold, meta["block"],
+                      meta["threshold_of"])
+        row |= {f"n_{side}": s["n_seeds"], f"final_{side}": s["final_return"],
+                f"final_{side}_low": s["final_low"], f"final_{side}_high": s["final_high"],
+                f"reach_{side}": s["seeds_reaching"], f"median_{side}": s["episodes_to_threshold"]}
+    row |= {f"final_{k}": v for k, v in
+            paired_difference(final_by_seed(b), final_by_seed(a), rng).items()}
     if meta["threshold"] is None:
         return row
     hits = {side: hits_by_seed(runs, meta) for side, runs in (("a", a), ("b", b))}
-    for side, h in hits.items():
-        reached = h.dropna()
-        row |= {f"reach_{side}": len(reached),
-                f"median_{side}": float(reached.median()) if len(reached) else np.nan}
     both = hits["a"].dropna().index.intersection(hits["b"].dropna().index)
     row |= {f"hits_{k}": v for k, v in
             paired_difference(hits["b"][both], hits["a"][both], rng).items()}
@@ -74,7 +73,7 @@ def _final_line(arm: str, r: dict) -> str:
 
 
 def _threshold_line(arm: str, r: dict, meta: dict) -> str:
-    what = "return" if meta["threshold_of"] == "return" else meta["threshold_of"].replace("_", " ")
+    what = threshold_name(meta["threshold_of"])
     line = (f"{arm}: episodes to {what} {meta['threshold']:g}, median over seeds that reached "
             f"it: A {r['median_a']:g} ({r['reach_a']}/{r['n_a']}), B {r['median_b']:g} "
             f"({r['reach_b']}/{r['n_b']})")

@@ -199,7 +199,7 @@ def _verdict(table: pd.DataFrame) -> list[str]:
     if not np.isfinite(w["threshold"]):
         lines.append("Episodes to threshold: not computed (this panel sets no threshold).")
         return lines
-    what = "return" if w["threshold_of"] == "return" else w["threshold_of"].replace("_", " ")
+    what = threshold_name(w["threshold_of"])
     lines.append(f"Episodes to {what} {w['threshold']:g} (median over seeds that reached it): "
                  f"white {ew:g} ({int(w['seeds_reaching'])}/{int(w['n_seeds'])} seeds), "
                  f"autocorrelated {ea:g} ({int(a['seeds_reaching'])}/{int(a['n_seeds'])}).")
@@ -270,6 +270,11 @@ def render(out_dir: Path, statistic: str | None = None, x: str | None = None,
     fig = plot_fig3({p: c for p, (c, _) in data.items()}, {p: metas[p]["title"] for p in order},
                     manifest["missing"], x, statistic, order)
     return [*save_figure(fig, out_dir / f"{manifest['figure']}.png"), csv, md]
+
+
+def threshold_name(threshold_of: str) -> str:
+    """'return', or a log column as words ('forward speed'): what a threshold is on."""
+    return "return" if threshold_of == "return" else threshold_of.replace("_", " ")
 
 
 def learner(store: dict | str) -> str:

@@ -36,9 +36,8 @@ def config_hash(cfg: DictConfig, episodes: int) -> str:
         if data.get(group, {}).get(key, "set") is None:
             del data[group][key]
     algo = data.get("algo", {})
-    if "density" in algo and data.get("policy", {}).get("kind") == _STATELESS_NOISE:
-        algo["density"] = _DEFAULT_DENSITY
-    if algo.get("density", "unset") == _DEFAULT_DENSITY:
+    stateless = data.get("policy", {}).get("kind") == _STATELESS_NOISE
+    if "density" in algo and (stateless or algo["density"] == _DEFAULT_DENSITY):
         del algo["density"]
         if algo.get("name") == "acer":
             algo["condition_on_noise"] = False

@@ -66,7 +66,7 @@ def now() -> str:
 
 def new_meta(seed: int) -> dict[str, object]:
     """The run context saved beside the data: how to make these numbers again."""
-    return {"command": sys.argv, "seed": seed, **dict(_git_state()), "versions": _versions(),
+    return {"command": sys.argv, "seed": seed, **_git_state(), "versions": _versions(),
             "python": platform.python_version(), "host": socket.gethostname(),
             "start": now(), "end": None, "status": "running"}
 
