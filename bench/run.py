@@ -33,6 +33,7 @@ from acnoise_cli.config.compose import compose_config
 from acnoise_cli.config.specs import DENSITIES, resolve
 from acnoise_cli.envs.cartpole import CartPoleSwingUpBatch, CartPoleSwingUpEnv
 from acnoise_cli.envs.mujoco.gym import quiet_known_mujoco_warnings
+from acnoise_cli.experiments.panels import arm_overrides
 from acnoise_cli.train.jobs import run_batch
 from acnoise_cli.train.trainer import BatchTrainer
 
@@ -97,11 +98,13 @@ def cheetah_env_alone(steps: int = 4000) -> float:
     return steps / (time.perf_counter() - start)
 
 
-def acer_cheetah(n_seeds: int, steps_per_seed: int, warmup: int = 1000,
-                 arm: tuple[str, ...] = ("arm=white",)) -> tuple[float, float]:
-    """(agent-steps/s, windows replayed/s) of ACER at Fig. 3a's preset, timed after its first
-    `warmup` steps (learning starts there; the memory then holds more than a window)."""
-    cfg = compose_config(["experiment=fig3a", *arm, "eval_episodes=0"])
+def acer_cheetah(n_seeds: int, steps_per_seed: int, warmup: int = 1000, arm: str = "white",
+                 overrides: tuple[str, ...] = ()) -> tuple[float, float]:
+    """(agent-steps/s, windows replayed/s) of ACER on one arm of Fig. 3a as it trains, timed
+    after its first `warmup` steps (learning starts there; the memory then holds more than a
+    window)."""
+    # arm_overrides, not `arm=` itself: compose_config alone ignores `arm=` (the CLI applies it).
+    cfg = compose_config(arm_overrides("fig3a", arm, ["eval_episodes=0", *overrides]))
     trainer = BatchTrainer(resolve(cfg), list(range(n_seeds)), 10**6)
     for _ in range(warmup):
         trainer.step()
@@ -179,8 +182,8 @@ def main() -> None:
         rows.append((f"acnoise ACER (fig3a), B={b}", rate, "agent-steps/s"))
         replay.append((f"B={b}", windows))
     for density in DENSITIES:  # the autocorrelated arm (MA(3)): what the conditional costs
-        rate, windows = acer_cheetah(10, int(400 * scale), arm=(
-            "arm=autocorrelated", f"algo.density={density}"))
+        rate, windows = acer_cheetah(10, int(400 * scale), arm="autocorrelated",
+                                     overrides=(f"algo.density={density}",))
         rows.append((f"  autocorrelated, {density}", rate, "agent-steps/s"))
         replay.append((f"B=10, autocorrelated, {density}", windows))
     rows.append(("SB3 SAC (defaults), 1 env", sac, "env-steps/s"))

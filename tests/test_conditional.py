@@ -176,6 +176,15 @@ def test_value_input_gradient_matches_autograd():
                                rtol=1e-4, atol=1e-6)
 
 
+def test_each_half_of_the_network_alone_gives_what_the_whole_forward_gives():
+    agent, _ = conditional_agent("ar1", {"alpha": 0.6}, steps=10)
+    x = torch.randn(2, 7, agent.nets.layout.n_in + 1)
+    x[..., -1] = 1.0
+    g, v, _ = agent.nets.forward(x)
+    torch.testing.assert_close(agent.nets.actor_mean(x), g, rtol=1e-6, atol=1e-7)
+    torch.testing.assert_close(agent.nets.value(x), v, rtol=1e-6, atol=1e-7)
+
+
 def trained(algo, density, policy, episodes=3):
     cfg = compose_config([f"algo={algo}", "dt=0.1", f"algo.density={density}", *policy,
                           *(["algo.memory=500", "algo.learning_starts=20",

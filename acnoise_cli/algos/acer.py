@@ -242,16 +242,21 @@ class BatchedACER(ConditionalDensity):
         mem = self.mem
         steps = mem.gather(win.pos)
         x, x_final = mem.field(steps, "x").contiguous(), mem.gather(win.final, next_obs=True)
-        mean, v, _ = self.nets.forward(x)
-        diff = mem.field(steps, "action") - mean
         start = None
-        if self._filter is not None:
+        if self._filter is None:
+            mean, v, _ = self.nets.forward(x)
+            diff = mem.field(steps, "action") - mean
+        else:
+            # The actor does not read the noise state, so g comes from the recorded inputs and
+            # V from the shifted ones: each half of the network once.
+            mean = self.nets.actor_mean(x)
             start = self._start_state(win) if self._restart else None
             err, err_final = self._state_errors(win, mem.field(steps, "mean") - mean,
                                                 None if start is None else start.error)
             x, x_final = self._shift_state(x, err), self._shift_state(x_final, err_final)
-            v = self.nets.forward(x)[1]  # g(s) is the same: the actor does not read the state
-            diff = diff - torch.einsum("s,bnso->bno", self._filter.C, err)
+            v = self.nets.value(x)
+            diff = mem.field(steps, "action") - mean - \
+                torch.einsum("s,bnso->bno", self._filter.C, err)
         log_ratio = 0.5 * self._inv_var * (mem.field(steps, "old_sq") - (diff * diff).sum(-1))
         return SimpleNamespace(steps=steps, x=x, x_final=x_final, v=v, log_ratio=log_ratio,
                                start=start)

@@ -86,6 +86,20 @@ class TorchNets:
         out = torch.bmm(hidden, self.heads).add_(self.head_bias[:, None])
         return out[..., :-1], out[..., -1], hidden
 
+    def actor_mean(self, x: torch.Tensor) -> torch.Tensor:
+        """g (B, N, out) at states x̃ (B, N, in + 1): the actor's half of `forward` alone."""
+        h, o = self.layout.n_hidden, self.layout.n_out
+        hidden = torch.tanh_(torch.bmm(x, self.first[..., :h]))
+        # All out + 1 columns (the last is a zero block here): never a one-column matmul.
+        return torch.bmm(hidden, self.heads[:, :h])[..., :o].add_(self.head_bias[:, None, :o])
+
+    def value(self, x: torch.Tensor) -> torch.Tensor:
+        """V (B, N) at states x̃ (B, N, in + 1): the critic's half of `forward` alone."""
+        h = self.layout.n_hidden
+        hidden = torch.tanh_(torch.bmm(x, self.first[..., h:]))
+        # Two columns (the first a zero block here): never a one-column matmul.
+        return torch.bmm(hidden, self.heads[:, h:, -2:])[..., 1].add_(self.head_bias[:, None, -1])
+
     def value_input_gradient(self, x: torch.Tensor) -> torch.Tensor:
         """∂V/∂x̃ (B, N, in + 1) at states x̃ (B, N, in + 1)."""
         h = self.layout.n_hidden
