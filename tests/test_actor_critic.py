@@ -107,3 +107,36 @@ def test_compiled_tanh_is_within_two_ulp_and_keeps_nan_inf_and_sign():
     tanh_inplace(special)
     assert np.isnan(special[0]) and list(special[1:3]) == [1.0, -1.0]
     assert np.signbit(special[4]) and not np.signbit(special[3]) and special[5] == special[6] == 1
+
+
+def test_float32_tanh_errs_by_under_4e_minus_7_and_keeps_nan_inf_and_sign():
+    from acnoise_cli.algos.mlp_kernels import tanh32_inplace
+
+    rng = np.random.default_rng(0)
+    x = np.concatenate([rng.normal(0, 1, 400_000), rng.normal(0, 6, 200_000),
+                        np.linspace(0, 12, 1_000_001), np.geomspace(1e-38, 30, 5000)])
+    x = np.concatenate([x, -x]).astype(np.float32)
+    out = x.copy()
+    tanh32_inplace(out)
+    assert float(np.max(np.abs(out - np.tanh(x.astype(np.float64))))) < 3.8e-7
+    assert np.abs(out).max() <= 1.0  # so that 1 − h² ≥ 0
+    np.testing.assert_array_equal(out[: x.size // 2], -out[x.size // 2:])  # odd, exactly
+    special = np.array([np.nan, np.inf, -np.inf, 0.0, -0.0, 9.0, 1e38], dtype=np.float32)
+    tanh32_inplace(special)
+    assert np.isnan(special[0]) and list(special[1:3]) == [1.0, -1.0]
+    assert np.signbit(special[4]) and not np.signbit(special[3]) and special[5] == special[6] == 1
+
+
+def test_float32_tanh_of_a_value_is_the_same_wherever_it_sits_in_the_array():
+    """A seed's hidden units are one stretch of the batch's array: the vectorised loop's body
+    and its tail must round alike, or a seed's numbers would depend on its batch."""
+    from acnoise_cli.algos.mlp_kernels import tanh32_inplace
+
+    x = np.random.default_rng(1).normal(0, 3, 4099).astype(np.float32)
+    whole = x.copy()
+    tanh32_inplace(whole)
+    for start in range(40):
+        for length in (1, 7, 37, 130):
+            part = x[start:start + length].copy()
+            tanh32_inplace(part)
+            np.testing.assert_array_equal(part, whole[start:start + length])

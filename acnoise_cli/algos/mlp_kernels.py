@@ -61,6 +61,42 @@ def tanh_inplace(v: np.ndarray) -> None:
         v[j] = _tanh(v[j])
 
 
+# tanh in float32 for the torch learner's hidden layers (`torch_nets.tanh_`): torch's CPU
+# tanh costs several times its other elementwise ops at ACER's sizes, and its sigmoid, though
+# fast, rounds its vector loop's tail differently from its body, which would make a seed's
+# numbers depend on its batch. Here only +, ×, ÷ and comparisons, each rounded once, in a loop
+# LLVM vectorises: every element gets the same arithmetic wherever it sits.
+# tanh(x) ≈ x P(t)/Q(t), t = (x/9)², |x| clamped to 9 (beyond, tanh is ±1 in float32); P, Q
+# as fitted by scripts/fit_tanh32.py, whose float32 evaluation errs by < 3.8e-7 (tested).
+_T32_P = tuple(np.float32(c) for c in (
+    0.9999999403953552, 10.594117164611816, 20.330223083496094, 5.8999223709106445,
+    -0.8621932864189148, 0.18105275928974152, -0.02341604232788086))
+_T32_Q = tuple(np.float32(c) for c in (
+    1.0, 37.5941047668457, 160.57215881347656, 134.91110229492188))
+_T32_CLAMP, _T32_INV_CLAMP, _F32_ONE = np.float32(9.0), np.float32(1 / 9.0), np.float32(1.0)
+
+
+@njit(cache=True, error_model="numpy")
+def tanh32_inplace(v: np.ndarray) -> None:
+    """v ← tanh(v) for a 1-d float32 array (NaN stays NaN)."""
+    p0, p1, p2, p3, p4, p5, p6 = _T32_P
+    q0, q1, q2, q3 = _T32_Q
+    for j in range(v.shape[0]):
+        x = v[j]
+        c = x if x < _T32_CLAMP else _T32_CLAMP
+        c = c if c > -_T32_CLAMP else -_T32_CLAMP
+        u = c * _T32_INV_CLAMP
+        t = u * u
+        num = ((((((p6 * t + p5) * t + p4) * t + p3) * t + p2) * t + p1) * t + p0) * c
+        r = num / (((q3 * t + q2) * t + q1) * t + q0)
+        # ±1 exactly where clamped (tanh rounds to it there), and never past it: 1 − h² ≥ 0.
+        r = r if r < _F32_ONE else _F32_ONE
+        r = r if c < _T32_CLAMP else _F32_ONE
+        r = r if r > -_F32_ONE else -_F32_ONE
+        r = r if c > -_T32_CLAMP else -_F32_ONE
+        v[j] = r if x == x else x
+
+
 @njit(cache=True, inline="always")
 def _offsets(n_in: int, h: int, n_out: int) -> tuple[int, int, int, int, int]:
     """Where b1, W2a, b2a, w2c, b2c start in a row (W1 starts at 0)."""

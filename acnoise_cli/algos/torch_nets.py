@@ -26,6 +26,18 @@ import numpy as np
 import torch
 
 from acnoise_cli.algos.mlp import Layout
+from acnoise_cli.algos.mlp_kernels import tanh32_inplace
+
+
+def tanh_(z: torch.Tensor) -> torch.Tensor:
+    """tanh of z in place: on the CPU by `mlp_kernels.tanh32_inplace` (why: its comment), on
+    other devices, or where autograd follows z (tests), by torch's own."""
+    if z.requires_grad:
+        return torch.tanh(z)
+    if z.device.type != "cpu" or z.dtype != torch.float32 or not z.is_contiguous():
+        return torch.tanh_(z)
+    tanh32_inplace(z.view(-1).numpy())
+    return z
 
 
 class TorchNets:
@@ -82,28 +94,28 @@ class TorchNets:
 
     def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """(g (B, N, out), V (B, N), hidden (B, N, 2H)) at states x̃ (B, N, in + 1)."""
-        hidden = torch.tanh_(torch.bmm(x, self.first))
+        hidden = tanh_(torch.bmm(x, self.first))
         out = torch.bmm(hidden, self.heads).add_(self.head_bias[:, None])
         return out[..., :-1], out[..., -1], hidden
 
     def actor_mean(self, x: torch.Tensor) -> torch.Tensor:
         """g (B, N, out) at states x̃ (B, N, in + 1): the actor's half of `forward` alone."""
         h, o = self.layout.n_hidden, self.layout.n_out
-        hidden = torch.tanh_(torch.bmm(x, self.first[..., :h]))
+        hidden = tanh_(torch.bmm(x, self.first[..., :h]))
         # All out + 1 columns (the last is a zero block here): never a one-column matmul.
         return torch.bmm(hidden, self.heads[:, :h])[..., :o].add_(self.head_bias[:, None, :o])
 
     def value(self, x: torch.Tensor) -> torch.Tensor:
         """V (B, N) at states x̃ (B, N, in + 1): the critic's half of `forward` alone."""
         h = self.layout.n_hidden
-        hidden = torch.tanh_(torch.bmm(x, self.first[..., h:]))
+        hidden = tanh_(torch.bmm(x, self.first[..., h:]))
         # Two columns (the first a zero block here): never a one-column matmul.
         return torch.bmm(hidden, self.heads[:, h:, -2:])[..., 1].add_(self.head_bias[:, None, -1])
 
     def value_input_gradient(self, x: torch.Tensor) -> torch.Tensor:
         """∂V/∂x̃ (B, N, in + 1) at states x̃ (B, N, in + 1)."""
         h = self.layout.n_hidden
-        hidden = torch.tanh(torch.bmm(x, self.first[..., h:]))
+        hidden = tanh_(torch.bmm(x, self.first[..., h:]))
         back = (1 - hidden * hidden).mul_(self.heads[:, None, h:, -1])
         return torch.bmm(back, self.first[..., h:].transpose(1, 2))
 
