@@ -103,6 +103,9 @@ def acer_cheetah(n_seeds: int, steps_per_seed: int, warmup: int = 1000, arm: str
     """(agent-steps/s, windows replayed/s) of ACER on one arm of Fig. 3a as it trains, timed
     after its first `warmup` steps (learning starts there; the memory then holds more than a
     window)."""
+    import torch
+
+    torch.set_num_threads(1)  # one core, as SAC's row and each of reproduce's workers
     # arm_overrides, not `arm=` itself: compose_config alone ignores `arm=` (the CLI applies it).
     cfg = compose_config(arm_overrides("fig3a", arm, ["eval_episodes=0", *overrides]))
     trainer = BatchTrainer(resolve(cfg), list(range(n_seeds)), 10**6)
