@@ -44,7 +44,10 @@ def _explain_compose_error(err: Exception, overrides: list[str]) -> str:
 
 
 def compose_config(overrides: list[str] | None = None, config_name: str = "config") -> DictConfig:
-    """Compose conf/<config_name>.yaml with Hydra overrides; bad ones raise UserError."""
+    """Compose conf/<config_name>.yaml with Hydra overrides; bad ones raise UserError.
+
+    `arm=NAME` is only recorded (cfg.arm), not applied: `experiments.panels.arm_config` or
+    `arm_overrides` turn it into the arm's own settings."""
     overrides = list(overrides or [])
     try:
         if GlobalHydra.instance().is_initialized():  # inside a Hydra job: same conf/ loaded
