@@ -40,6 +40,12 @@ def tanh_(z: torch.Tensor) -> torch.Tensor:
     return z
 
 
+def _column_major(w: torch.Tensor) -> torch.Tensor:
+    """w (B, k, m) as a copy stored column by column: a batched matmul by a narrow right-hand
+    matrix (the heads: out + 1 columns) runs several times faster on the CPU laid out so."""
+    return w.transpose(1, 2).contiguous().transpose(1, 2)
+
+
 class TorchNets:
     """g(s) = W2aᵀ tanh(·)_a + b2a and V(s) = w2cᵀ tanh(·)_c + b2c for B agents at once."""
 
@@ -95,7 +101,7 @@ class TorchNets:
     def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """(g (B, N, out), V (B, N), hidden (B, N, 2H)) at states x̃ (B, N, in + 1)."""
         hidden = tanh_(torch.bmm(x, self.first))
-        out = torch.bmm(hidden, self.heads).add_(self.head_bias[:, None])
+        out = torch.bmm(hidden, _column_major(self.heads)).add_(self.head_bias[:, None])
         return out[..., :-1], out[..., -1], hidden
 
     def actor_mean(self, x: torch.Tensor) -> torch.Tensor:
@@ -103,14 +109,16 @@ class TorchNets:
         h, o = self.layout.n_hidden, self.layout.n_out
         hidden = tanh_(torch.bmm(x, self.first[..., :h]))
         # All out + 1 columns (the last is a zero block here): never a one-column matmul.
-        return torch.bmm(hidden, self.heads[:, :h])[..., :o].add_(self.head_bias[:, None, :o])
+        return torch.bmm(hidden, _column_major(self.heads[:, :h]))[..., :o].add_(
+            self.head_bias[:, None, :o])
 
     def value(self, x: torch.Tensor) -> torch.Tensor:
         """V (B, N) at states x̃ (B, N, in + 1): the critic's half of `forward` alone."""
         h = self.layout.n_hidden
         hidden = tanh_(torch.bmm(x, self.first[..., h:]))
         # Two columns (the first a zero block here): never a one-column matmul.
-        return torch.bmm(hidden, self.heads[:, h:, -2:])[..., 1].add_(self.head_bias[:, None, -1])
+        return torch.bmm(hidden, _column_major(self.heads[:, h:, -2:]))[..., 1].add_(
+            self.head_bias[:, None, -1])
 
     def value_input_gradient(self, x: torch.Tensor) -> torch.Tensor:
         """∂V/∂x̃ (B, N, in + 1) at states x̃ (B, N, in + 1)."""
