@@ -209,6 +209,17 @@ def test_both_learners_train_under_the_conditional_density(algo, policy):
     assert out.returns != trained(algo, "marginal", policy).returns
 
 
+@pytest.mark.parametrize("algo", ["acer", "actor_critic"])
+def test_pathwise_false_drops_only_the_pathwise_term(algo):
+    """The ablation changes a conditional run (the term is not 0 there), and nothing where the
+    term does not exist (white noise has no state)."""
+    noisy = ["policy=autocorrelated", "policy.M=3"]
+    assert trained(algo, "conditional", [*noisy, "algo.pathwise=false"]).returns != \
+        trained(algo, "conditional", noisy).returns
+    assert trained(algo, "conditional", ["policy=white", "algo.pathwise=false"]).returns == \
+        trained(algo, "marginal", ["policy=white"]).returns
+
+
 def test_the_actor_critic_never_reads_the_noise_state():
     from acnoise_cli.train.trainer import BatchTrainer
 

@@ -364,6 +364,24 @@ def test_a_white_arm_is_one_run_under_either_density_and_a_noisy_arm_is_two(algo
         assert same == (policy == "policy=white"), policy
 
 
+@pytest.mark.parametrize("algo", ["acer", "actor_critic"])
+def test_pathwise_false_is_its_own_run_only_where_there_is_a_noise_state(algo):
+    """algo.pathwise=true (every earlier run's) keeps existing names; false names a new run
+    under the conditional density on autocorrelated noise, and nowhere else (no effect)."""
+    from acnoise_cli.config.compose import compose_config
+    from acnoise_cli.config.store_names import config_dir
+
+    def name(*overrides):
+        return config_dir(Path("r"), compose_config([f"algo={algo}", *overrides]), 0.1, 10).name
+
+    for setting in (["policy=autocorrelated", "algo.density=conditional"],
+                    ["policy=autocorrelated"], ["policy=white", "algo.density=conditional"]):
+        differs = name(*setting, "algo.pathwise=false") != name(*setting)
+        assert differs == ("algo.density=conditional" in setting and
+                           "policy=autocorrelated" in setting), setting
+        assert name(*setting, "algo.pathwise=true") == name(*setting)
+
+
 def test_the_git_state_is_read_once_per_process(monkeypatch):
     """A run's meta names the commit its process loaded: a commit made during a long
     reproduce does not relabel the arms that start after it."""

@@ -84,12 +84,14 @@ class BatchedACER(ConditionalDensity):
                  bound_penalty: float = 1e-3, learning_starts: int = 1000,
                  actor_out_init: float = _OUT_SCALE, actor_warmup_steps: int = 0,
                  critic_only_inputs: int = 0, density_sigma: float | None = None,
-                 noise_filter: StateFilter | None = None, device: str = "cpu"):
+                 noise_filter: StateFilter | None = None, pathwise: bool = True,
+                 device: str = "cpu"):
         """critic_only_inputs: the last n of obs_dim inputs feed only the critic (the actor's
         weights from them stay 0); density_sigma: the std of N(g(s), ·) in the ratios and the
         score, σ by default; noise_filter: the law of motion of the noise state that those
         inputs show, for the conditional density (all three set by the trainer for
-        `algo.density=conditional`, `algos.conditioning`)."""
+        `algo.density=conditional`, `algos.conditioning`); pathwise=False leaves out the
+        conditional density's pathwise term (an ablation, docs/conditional.md)."""
         if setup.actor_lr is None or setup.critic_lr is None:
             raise ValueError("acer needs actor_lr and critic_lr (the task gives none)")
         _validate(memory, window, batch_windows, updates_per_step, truncation, truncation_kind,
@@ -109,6 +111,7 @@ class BatchedACER(ConditionalDensity):
         self.nets = TorchNets(layout, params, self.device)
         self._lr, self._critic_lr = self._step_sizes(critic_only_inputs)
         self._filter = self._conditional(noise_filter, critic_only_inputs, action_dim)
+        self._with_pathwise = bool(pathwise)
         self._state_inputs = slice(obs_dim - critic_only_inputs, obs_dim)
         self.mem = ReplayMemory(self.n_agents, memory, obs_dim, action_dim, self.device,
                                 keep_means=self._filter is not None)
@@ -228,9 +231,9 @@ class BatchedACER(ConditionalDensity):
         D = D.scatter_add_(1, win.window, terms).float()
         if self._filter is None:
             return D, None
-        return D, SimpleNamespace(
-            pathwise=self._pathwise(win, seen.x, seen.x_final, c.float(), terminal),
-            start=seen.start)
+        pathwise = self._pathwise(win, seen.x, seen.x_final, c.float(), terminal) \
+            if self._with_pathwise else None
+        return D, SimpleNamespace(pathwise=pathwise, start=seen.start)
 
     def replayed(self, win: Windows) -> SimpleNamespace:
         """The windows' steps as the current policy sees them: packed `steps` (B, N, ·),
@@ -287,7 +290,8 @@ class BatchedACER(ConditionalDensity):
         if start is not None:
             innovation = innovation - torch.einsum("s,bnso->bno", self._filter.C, start.error)
         score = weight[..., None] * innovation * self._inv_var
-        du = score if conditioned is None else score + conditioned.pathwise / D.shape[1]
+        du = score if conditioned is None or conditioned.pathwise is None else \
+            score + conditioned.pathwise / D.shape[1]
         if self._bound is not None and self._penalty:
             excess = torch.relu(g.abs() - self._bound) * torch.sign(g)
             du = du - (2 * self._penalty / D.shape[1]) * excess

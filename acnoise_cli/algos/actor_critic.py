@@ -34,7 +34,7 @@ class BatchedActorCritic:
                  action_bound: float | None = None, squash_mean: bool = False,
                  pullback: float = 1.0, critic_only_inputs: int = 0,
                  density_sigma: float | None = None, noise_filter: StateFilter | None = None,
-                 device: str = "cpu"):
+                 pathwise: bool = True, device: str = "cpu"):
         if device != "cpu":  # a compiled CPU loop: one 40-unit net per step gains nothing on a GPU
             raise ValueError(f"device={device}: the classic actor-critic runs on the cpu only; "
                              "valid: cpu (algo=acer runs on cuda too)")
@@ -59,6 +59,7 @@ class BatchedActorCritic:
         sigma = setup.sigma if density_sigma is None else density_sigma
         self._inv_var = 1.0 / sigma**2 if sigma > 0 else 0.0
         self._filter = noise_filter if noise_filter is not None and noise_filter.size else None
+        self._with_pathwise = bool(pathwise)  # False: an ablation (conf/algo/acer.yaml)
         self._state_inputs = slice(obs_dim - critic_only_inputs, obs_dim)
         # Beyond the actuator range every action clips to the same force, the log-density
         # gradient carries no signal, and the actor can drift there for good (seen: agents
@@ -90,7 +91,7 @@ class BatchedActorCritic:
         td = np.empty(self.n_agents)
         slope = self._unit_slope if self._squash_slope is None else self._squash_slope
         hidden_next = self.nets.critic_hidden(next_obs)  # for V(s') and the pathwise term
-        pathwise = None if self._filter is None else \
+        pathwise = None if self._filter is None or not self._with_pathwise else \
             self.nets.gradient(self._obs, self._hidden,
                                self._pathwise(hidden_next, terminated) * slope).copy()
         gamma, decay, inv_var, step_size, bound, pullback_step = self.update_constants()
@@ -118,11 +119,13 @@ class BatchedActorCritic:
     def pathwise_constants(self) -> tuple[int, np.ndarray, float, np.ndarray]:
         """(first noise-state input, B (S,), γ ÷ the state's scale, actor step per
         parameter): the pathwise term's fixed inputs, for this class and `fused_loop`.
-        B is empty under the marginal density (no term)."""
+        B is empty under the marginal density (no term; `fused_loop` reads the density from
+        it), the weight 0 with pathwise=False."""
         if self._filter is None:
             return self.nets.layout.n_in, np.zeros(0), 0.0, self._actor_step
+        weight = self.setup.gamma / self._filter.scale if self._with_pathwise else 0.0
         return (self._state_inputs.start, np.ascontiguousarray(self._filter.B, dtype=float),
-                self.setup.gamma / self._filter.scale, self._actor_step)
+                weight, self._actor_step)
 
     def update_constants(self) -> tuple[float, float, float, np.ndarray, float, np.ndarray]:
         """(γ, γλ, 1/σ², step size per parameter, pull-back bound (≤ 0: off), pull-back

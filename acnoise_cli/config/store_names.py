@@ -37,7 +37,11 @@ def config_hash(cfg: DictConfig, episodes: int) -> str:
             del data[group][key]
     algo = data.get("algo", {})
     stateless = data.get("policy", {}).get("kind") == _STATELESS_NOISE
-    if "density" in algo and (stateless or algo["density"] == _DEFAULT_DENSITY):
+    unconditioned = stateless or algo.get("density", _DEFAULT_DENSITY) == _DEFAULT_DENSITY
+    # algo.pathwise came later, true in every earlier run, and means nothing without a state.
+    if algo.get("pathwise") is True or unconditioned:
+        algo.pop("pathwise", None)
+    if "density" in algo and unconditioned:
         del algo["density"]
         if algo.get("name") == "acer":
             algo["condition_on_noise"] = False

@@ -24,5 +24,9 @@ learning_starts: 1000  # env steps stored before the first update (authors' lear
 # conditional: the law of a window's actions given the noise state before it; the critic
 # also reads that state (docs/conditional.md). White noise: no change.
 density: marginal
+# Under the conditional density, the actor also follows γ ∂V(s', z')/∂g, the next noise
+# state's dependence on the mean, as the critic estimates it. false drops it: an ablation,
+# biased (docs/conditional.md); no effect under the marginal density or white noise.
+pathwise: true
 actor_out_init: 0.1      # actor's output weights ~ U(±x/√H); 0: g(s) = 0 at the start
 actor_warmup_steps: 0    # only the critic learns for the first N stored steps (0: none)

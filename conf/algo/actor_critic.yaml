@@ -14,3 +14,4 @@ pullback: 1.0
 # conditional: its law given the noise's state, which the critic also reads
 # (docs/conditional.md). White noise: no change.
 density: marginal
+pathwise: true      # false drops the conditional density's pathwise term (conf/algo/acer.yaml)
