@@ -92,6 +92,15 @@ def test_reproduce_list_and_bad_names(cli, tmp_path):
     assert code == 2 and "figure.json" in err
 
 
+def test_reproduce_list_names_each_panels_learner_under_the_overrides(cli):
+    code, out, _ = cli("reproduce", "--list")
+    assert code == 0 and "(actor_critic, density marginal)" in out
+    code, out, _ = cli("reproduce", "--list", "algo.density=conditional")
+    assert code == 0 and "(actor_critic, density conditional)" in out
+    code, out, _ = cli("reproduce", "--list", "algo.density=conditional", "algo.pathwise=false")
+    assert code == 0 and "(acer, density conditional, no pathwise term)" in out
+
+
 def test_train_sweeps_the_arms_of_an_experiment_with_hydra_multirun(cli_process, tmp_path):
     code, _, err = cli_process("train", "-m", "experiment=fig3b", "arm=white,autocorrelated",
                        "profile=smoke", "seeds=1", f"results_dir={tmp_path}")

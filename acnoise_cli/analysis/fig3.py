@@ -277,13 +277,21 @@ def threshold_name(threshold_of: str) -> str:
     return "return" if threshold_of == "return" else threshold_of.replace("_", " ")
 
 
+def learner_text(algo) -> str:
+    """'acer, density marginal' (', no pathwise term' where algo.pathwise=false drops it)
+    from an algo config (a mapping)."""
+    density = algo.get("density", "marginal")
+    ablation = ", no pathwise term" if density == "conditional" and \
+        algo.get("pathwise", True) is False else ""
+    return f"{algo['name']}, density {density}{ablation}"
+
+
 def learner(store: dict | str) -> str:
-    """'acer, density marginal': an arm's algorithm and density, from its stored config."""
+    """An arm's `learner_text`, from its stored config."""
     configs = sorted(arm_path(store).glob("seed*/config.yaml"))
     if not configs:
         return "unknown (no stored config)"
-    algo = read_config(configs[0])["algo"]
-    return f"{algo['name']}, density {algo.get('density', 'marginal')}"
+    return learner_text(read_config(configs[0])["algo"])
 
 
 def _markdown(manifest: dict, data: dict) -> str:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from acnoise_cli.analysis.fig3 import render
+from acnoise_cli.analysis.fig3 import learner_text, render
 from acnoise_cli.cli.console import console, parallel_progress
 from acnoise_cli.config.compose import compose_config, group_options
 from acnoise_cli.config.effective import progress_interval
@@ -35,7 +35,7 @@ def list_figures(overrides: list[str] | None = None) -> str:
         cfg = compose_config([f"experiment={panel}", *(overrides or [])])
         missing = missing_parts(panel)
         ready = "ready" if not missing else f"not yet: {'; '.join(missing)}"
-        learner = f"{cfg.algo.name}, density {cfg.algo.get('density', 'marginal')}"
+        learner = learner_text(cfg.algo)
         lines.append(f"  {panel}: {cfg.experiment.title} ({learner}) — {ready}")
     return "\n".join(lines)
 
