@@ -236,6 +236,7 @@ def test_resume_is_bit_identical(assert_resume_is_bit_identical, optimizer):
     ({"optimizer": "rmsprop"}, "optimizer='rmsprop' is invalid; valid: adam, sgd"),
     ({"updates_per_step": -1}, "updates_per_step=-1"),
     ({"device": "tpu"}, "device='tpu' is unknown; valid: cpu, cuda, cuda:N"),
+    ({"pathwise": "maybe"}, "pathwise='maybe': expected true or false"),
 ])
 def test_bad_settings_are_refused_with_what_is_valid(bad, message):
     with pytest.raises(ValueError, match=message.replace("(", r"\(")):

@@ -111,7 +111,8 @@ class BatchedACER(ConditionalDensity):
         self.nets = TorchNets(layout, params, self.device)
         self._lr, self._critic_lr = self._step_sizes(critic_only_inputs)
         self._filter = self._conditional(noise_filter, critic_only_inputs, action_dim)
-        self._with_pathwise = bool(pathwise)
+        require(isinstance(pathwise, bool), f"pathwise={pathwise!r}: expected true or false")
+        self._with_pathwise = pathwise
         self._state_inputs = slice(obs_dim - critic_only_inputs, obs_dim)
         self.mem = ReplayMemory(self.n_agents, memory, obs_dim, action_dim, self.device,
                                 keep_means=self._filter is not None)

@@ -22,6 +22,7 @@ import numpy as np
 
 from acnoise_cli.algos import mlp_kernels as kernels
 from acnoise_cli.algos.mlp import ActorCriticNets, Layout, f64, init_params
+from acnoise_cli.core.checks import require
 from acnoise_cli.core.noise import StateFilter
 from acnoise_cli.core.timescale import Setup
 
@@ -59,7 +60,8 @@ class BatchedActorCritic:
         sigma = setup.sigma if density_sigma is None else density_sigma
         self._inv_var = 1.0 / sigma**2 if sigma > 0 else 0.0
         self._filter = noise_filter if noise_filter is not None and noise_filter.size else None
-        self._with_pathwise = bool(pathwise)  # False: an ablation (conf/algo/acer.yaml)
+        require(isinstance(pathwise, bool), f"pathwise={pathwise!r}: expected true or false")
+        self._with_pathwise = pathwise  # False: an ablation (conf/algo/acer.yaml)
         self._state_inputs = slice(obs_dim - critic_only_inputs, obs_dim)
         # Beyond the actuator range every action clips to the same force, the log-density
         # gradient carries no signal, and the actor can drift there for good (seen: agents
