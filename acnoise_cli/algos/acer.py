@@ -249,7 +249,6 @@ class BatchedACER(ConditionalDensity):
         start = None
         if self._filter is None:
             mean, v, _ = self.nets.forward(x)
-            diff = mem.field(steps, "action") - mean
         else:
             # The actor does not read the noise state, so g comes from the recorded inputs and
             # V from the shifted ones: each half of the network once.
@@ -259,8 +258,9 @@ class BatchedACER(ConditionalDensity):
                                                 None if start is None else start.error)
             x, x_final = self._shift_state(x, err), self._shift_state(x_final, err_final)
             v = self.nets.value(x)
-            diff = mem.field(steps, "action") - mean - \
-                torch.einsum("s,bnso->bno", self._filter.C, err)
+        diff = mem.field(steps, "action") - mean
+        if self._filter is not None:
+            diff = diff - torch.einsum("s,bnso->bno", self._filter.C, err)
         log_ratio = 0.5 * self._inv_var * (mem.field(steps, "old_sq") - (diff * diff).sum(-1))
         return SimpleNamespace(steps=steps, x=x, x_final=x_final, v=v, log_ratio=log_ratio,
                                start=start)
