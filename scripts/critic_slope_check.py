@@ -111,7 +111,7 @@ def main() -> None:
     h, rng = args.h * trainer.noise.fresh_std(), np.random.default_rng(args.seed)
     print(f"{args.run.name}: episodes done {trainer.stats.finished.tolist()}, "
           f"γ {trainer.agent.setup.gamma}, h {h:.4f}")
-    critic, true, error, kept = [], [], [], []
+    critic, true, error, kept, values = [], [], [], [], []
     steps = sorted(map(int, args.at.split(",")))
     for step, (state, obs, past, up) in visit(trainer, steps).items():
         bump = np.zeros_like(past)
@@ -124,11 +124,16 @@ def main() -> None:
         true.append(pairs.mean(axis=1))
         error.append(pairs.std(axis=1, ddof=1) / np.sqrt(args.rollouts))
         kept.append(up)
+        values.append((nets.value(agent_inputs(trainer, obs, past)), rollouts.mean(axis=(1, 2))))
         print(f"step {step:5d}  critic {np.array2string(critic[-1], precision=3)}\n"
               f"{'':11} true   {np.array2string(true[-1], precision=3)} "
               f"(± {np.array2string(error[-1], precision=3)})")
     up = np.concatenate(kept)
     print(summary(*(np.concatenate(v)[up] for v in (critic, true, error))))
+    value, returns = (np.concatenate(v)[up] for v in zip(*values, strict=True))
+    print(f"the value itself: corr(V(s, z), Monte-Carlo return) "
+          f"{np.corrcoef(value, returns)[0, 1]:.3f}; mean V {value.mean():.2f}, "
+          f"mean return {returns.mean():.2f}")
 
 
 def summary(critic: np.ndarray, true: np.ndarray, error: np.ndarray) -> str:
