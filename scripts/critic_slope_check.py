@@ -65,6 +65,17 @@ class Learner:
             return self.nets.forward_many(x)[0]
         return self.nets.actor_mean(_with_one(x)).double().numpy()
 
+    def saturated(self, x: np.ndarray) -> np.ndarray:
+        """Per agent, the share of the critic's hidden units at |preactivation| ≥ 9, where
+        the float32 tanh is exactly ±1 and V has no slope, at inputs x (n, in)."""
+        n_in, h = self.nets.layout.n_in, self.nets.layout.n_hidden
+        if self._torch:
+            pre = torch.bmm(_with_one(x[:, None]), self.nets.first[..., h:])[:, 0].numpy()
+        else:
+            w1, b1 = self.nets.layout.views(self.nets.params)[:2]
+            pre = np.einsum("ni,nih->nh", x[:, :n_in], w1[..., h:]) + b1[:, h:]
+        return np.mean(np.abs(pre) >= 9.0, axis=1)
+
     def value(self, x: np.ndarray) -> np.ndarray:
         """V (n,) at inputs x (n, in)."""
         if not self._torch:
@@ -128,16 +139,25 @@ def main() -> None:
     parser.add_argument("--h", type=float, default=0.3, help="the bump, in ζ's std")
     parser.add_argument("--at", default="50,100,150,200,300,400,600,800,1000,1500")
     parser.add_argument("--seed", type=int, default=12345)
+    parser.add_argument("--units-only", action="store_true",
+                        help="only the share of saturated critic units at the visited states")
     args = parser.parse_args()
     trainer, task = load_trainer(args.run)
     learner, gamma = Learner(trainer), trainer.agent.setup.gamma
     horizon = args.horizon or math.ceil(math.log(5e-4) / math.log(gamma))
     h, rng = args.h * learner.std, np.random.default_rng(args.seed)
     directions = np.random.default_rng(args.seed + 1)
+    steps = sorted(map(int, args.at.split(",")))
     print(f"{args.run.name}: episodes done {trainer.stats.finished.tolist()}, γ {gamma}, "
           f"h {h:.4f}, horizon {horizon}")
+    if args.units_only:
+        shares = [learner.saturated(learner.inputs(obs, past))[up].mean() if up.any() else np.nan
+                  for _, obs, past, up in visit(trainer, learner, steps)]
+        print("saturated critic units (|pre| ≥ 9), mean over seeds still up, per visited step:",
+              np.round(shares, 3).tolist())
+        return
     found = [measure(trainer, task, learner, point, h, directions, args.rollouts, horizon, rng)
-             for point in visit(trainer, learner, sorted(map(int, args.at.split(","))))]
+             for point in visit(trainer, learner, steps)]
     critic, true, error, up, value, returns = (np.concatenate(v)
                                                for v in zip(*found, strict=True))
     print(summary(critic[up], true[up], error[up]))
