@@ -11,7 +11,8 @@ or a MuJoCo task), at states its policy visits (fresh episodes, steps `--at`), i
              `--horizon` steps (past the episode's time limit: the critic ignores it too)
 
 B moves the newest ζ of the MA(M) state by h = `--h` × its std, along a random unit
-direction in action space (drawn per seed and state; the sign of ±1 with one action). Usage:
+direction in action space (drawn per seed and state; +1 with one action). `--units-only`
+prints instead the share of the critic's hidden units that are saturated there. Usage:
 
     python scripts/critic_slope_check.py RESULTS_DIR/runs/cartpole-autocorrelated-dt0.01-…
 """
