@@ -12,7 +12,8 @@ or a MuJoCo task), at states its policy visits (fresh episodes, steps `--at`), i
 
 B moves the newest ζ of the MA(M) state by h = `--h` × its std, along a random unit
 direction in action space (drawn per seed and state; +1 with one action). `--units-only`
-prints instead the share of the critic's hidden units that are saturated there. Usage:
+prints instead the share of the critic's hidden units that are saturated there; it takes a
+run of any noise and density. Usage:
 
     python scripts/critic_slope_check.py RESULTS_DIR/runs/cartpole-autocorrelated-dt0.01-…
 """
@@ -34,11 +35,12 @@ from acnoise_cli.train.checkpoints import newest_good_checkpoint, resume
 from acnoise_cli.train.trainer import BatchTrainer
 
 
-def load_trainer(run: Path) -> tuple[BatchTrainer, object]:
-    """The run's trainer at its checkpoint, and its task's spec."""
+def load_trainer(run: Path, slopes: bool) -> tuple[BatchTrainer, object]:
+    """The run's trainer at its checkpoint, and its task's spec. Slopes along the noise
+    state need one the critic sees: MA noise under the conditional density."""
     cfg = OmegaConf.load(run / "seed0" / "config.yaml")
-    if cfg.algo.density != "conditional" or cfg.policy.kind != "moving_average" \
-            or cfg.algo.get("squash_mean", False):
+    if slopes and (cfg.algo.density != "conditional" or cfg.policy.kind != "moving_average"
+                   or cfg.algo.get("squash_mean", False)):
         raise SystemExit(f"{run}: expected MA noise, the conditional density and a linear mean")
     seeds = list(range(int(cfg.seed), int(cfg.seed) + int(cfg.seeds)))
     spec = resolve(cfg)
@@ -52,9 +54,16 @@ class Learner:
     """The trained agent's mean and value on numpy inputs, whichever learner it is."""
 
     def __init__(self, trainer: BatchTrainer):
-        self.nets, self.std, self.scale = (trainer.agent.nets, trainer.noise.fresh_std(),
-                                           trainer.obs_scale)
+        self.nets, self.scale = trainer.agent.nets, trainer.obs_scale
+        self.conditional = trainer.agent_inputs > trainer.env.obs_dim
+        self.std = trainer.noise.fresh_std() if self.conditional else None
         self._torch = hasattr(self.nets, "actor_mean")  # ACER (torch_nets), else mlp's
+
+    def agent_inputs(self, obs: np.ndarray, noise) -> np.ndarray:
+        """What the agent sees now: scaled observations, and the noise's state if it
+        conditions on it."""
+        extra = [noise.state()[0]] if self.conditional else []
+        return np.concatenate([obs * self.scale, *extra], axis=1)
 
     def inputs(self, obs: np.ndarray, past: np.ndarray) -> np.ndarray:
         """Scaled observations (rows, obs) and the past ζ (rows, M−1, D) ÷ their std."""
@@ -143,20 +152,20 @@ def main() -> None:
     parser.add_argument("--units-only", action="store_true",
                         help="only the share of saturated critic units at the visited states")
     args = parser.parse_args()
-    trainer, task = load_trainer(args.run)
+    trainer, task = load_trainer(args.run, slopes=not args.units_only)
     learner, gamma = Learner(trainer), trainer.agent.setup.gamma
     horizon = args.horizon or math.ceil(math.log(5e-4) / math.log(gamma))
-    h, rng = args.h * learner.std, np.random.default_rng(args.seed)
-    directions = np.random.default_rng(args.seed + 1)
     steps = sorted(map(int, args.at.split(",")))
-    print(f"{args.run.name}: episodes done {trainer.stats.finished.tolist()}, γ {gamma}, "
-          f"h {h:.4f}, horizon {horizon}")
+    print(f"{args.run.name}: episodes done {trainer.stats.finished.tolist()}, γ {gamma}")
     if args.units_only:
-        shares = [learner.saturated(learner.inputs(obs, past))[up].mean() if up.any() else np.nan
-                  for _, obs, past, up in visit(trainer, learner, steps)]
+        shares = [learner.saturated(x)[up].mean() if up.any() else np.nan
+                  for _, _, _, up, x in visit(trainer, learner, steps)]
         print("saturated critic units (|pre| ≥ 9), mean over seeds still up, per visited step:",
               np.round(shares, 3).tolist())
         return
+    h, rng = args.h * learner.std, np.random.default_rng(args.seed)
+    directions = np.random.default_rng(args.seed + 1)
+    print(f"h {h:.4f}, horizon {horizon}")
     found = [measure(trainer, task, learner, point, h, directions, args.rollouts, horizon, rng)
              for point in visit(trainer, learner, steps)]
     critic, true, error, up, value, returns = (np.concatenate(v)
@@ -168,27 +177,27 @@ def main() -> None:
 
 
 def visit(trainer: BatchTrainer, learner: Learner, at: list[int]):
-    """Yield (step, obs, past ζ oldest first (n, M−1, D), still up (n,)) at steps `at` of
-    fresh episodes played by the policy with its noise, no learning; the env stays there
-    while the caller measures."""
+    """Yield (step, obs, past ζ oldest first (n, M−1, D) or None, still up (n,), the
+    agent's inputs) at steps `at` of fresh episodes played by the policy with its noise, no
+    learning; the env stays there while the caller measures."""
     env, noise = trainer.env, trainer.noise
     obs = env.reset()
     noise.reset()
     up = np.ones(len(obs), bool)
     for step in range(1, max(at) + 1):
-        features, _ = noise.state()
-        x = np.concatenate([obs * trainer.obs_scale, features], axis=1)
+        x = learner.agent_inputs(obs, noise)
         obs, _, terminated, _ = env.step(learner.mean(x[:, None])[:, 0] + noise.sample())
         up &= ~terminated  # fallen, or off the track: every rollout ends at once, slope 0
         if step in at:
-            past = noise.state()[0].reshape(len(obs), -1, env.action_dim) * learner.std
-            yield step, obs.copy(), past, up.copy()
+            past = (noise.state()[0].reshape(len(obs), -1, env.action_dim) * learner.std
+                    if learner.conditional else None)
+            yield step, obs.copy(), past, up.copy(), learner.agent_inputs(obs, noise)
 
 
 def measure(trainer, task, learner, point, h, directions, rollouts, horizon, rng) -> tuple:
     """(critic slope, Monte-Carlo slope, its s.e., up, V, mean return), each (n,), at one
     visited state of every seed."""
-    step, obs, past, up = point
+    step, obs, past, up, _ = point
     n, _, dim = past.shape
     unit = np.ones((n, dim)) if dim == 1 else directions.normal(size=(n, dim))
     bump = np.zeros_like(past)

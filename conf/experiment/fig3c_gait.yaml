@@ -1,15 +1,14 @@
 # @package _global_
 # Fig. 3c's arms on task=walker_gait: the planar walker plus a periodic reference gait, ACER
-# learning a correction to it (as in the paper's ref. [5]). The critic steps fast relative
-# to the actor, and learns alone for the first 20k steps, so that the actor climbs a slope
-# the critic tracks (how these were chosen: docs/results.md, the one-window ACER's settings).
+# learning a correction to it (as in the paper's ref. [5]). The critic takes the task's step,
+# as on every ACER panel, and learns alone for the first 20k steps, so that the actor climbs
+# a slope the critic tracks (how these were chosen: docs/results.md).
 defaults:
   - fig3c
   - override /task: walker_gait
   - _self_
 algo:
   actor_lr: 5.0e-6
-  critic_lr: 3.0e-2
   actor_warmup_steps: 20000
 experiment:
   name: fig3c_gait
