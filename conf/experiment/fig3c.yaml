@@ -7,12 +7,13 @@ defaults:
   - override /algo: acer
 # Step sizes: the paper's table has none, "because the algorithm applied calculates them
 # autonomously" (its ref. [5]); here Adam's, the same for both arms (docs/algorithms.md).
-# The critic's is the task's (1e-3), as on every ACER panel: the larger ones chosen for the
-# one-window ACER saturate the critic at 256 windows per update. The 20k-step memory keeps
-# checkpoints small. How these were chosen: docs/results.md.
+# The critic's gave fig3c_gait's white arm its best final return of five, 1e-3 … 1e-1 (200
+# episodes; the humanoid costs too much to sweep); fig3c_gait inherits it. The 20k-step
+# memory keeps checkpoints small. How these were chosen: docs/results.md.
 algo:
   memory: 20000
   actor_lr: 1.0e-5
+  critic_lr: 1.0e-2
 experiment:
   name: fig3c
   title: Humanoid walking

@@ -1,8 +1,8 @@
 # @package _global_
 # Fig. 3c's arms on task=walker_gait: the planar walker plus a periodic reference gait, ACER
-# learning a correction to it (as in the paper's ref. [5]). The critic takes the task's step,
-# as on every ACER panel, and learns alone for the first 20k steps, so that the actor climbs
-# a slope the critic tracks (how these were chosen: docs/results.md).
+# learning a correction to it (as in the paper's ref. [5]). The critic takes Fig. 3c's step
+# and learns alone for the first 20k steps, so that the actor climbs a slope the critic
+# tracks (how these were chosen: docs/results.md).
 defaults:
   - fig3c
   - override /task: walker_gait
