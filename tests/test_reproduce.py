@@ -221,3 +221,19 @@ def test_a_worker_sends_its_start_and_reused_episodes_apart_from_trained_ones():
     assert messages[0][:2] == ("arm", 0) and messages[2][:2] == ("arm", 80)
     assert messages[1] == ("arm", 2, 5.0) and messages[3] == ("arm", 3, 1.0)
     assert all(m[2] != m[2] for m in (messages[0], messages[2]))  # NaN
+
+
+def test_summary_names_each_arms_learner_where_the_arms_differ(tmp_path):
+    from acnoise_cli.analysis.fig3 import panel_learners
+
+    def store(name, density):
+        (tmp_path / name / "seed0").mkdir(parents=True)
+        (tmp_path / name / "seed0" / "config.yaml").write_text(
+            f"algo:\n  name: acer\n  density: {density}\n  pathwise: true\n")
+        return str(tmp_path / name)
+
+    # A white arm stored under the marginal density serves a conditional panel as it is.
+    white, auto = store("w", "marginal"), store("a", "conditional")
+    assert panel_learners({"white": white, "autocorrelated": auto}) == \
+        "white acer, density marginal; autocorrelated acer, density conditional"
+    assert panel_learners({"white": white, "again": white}) == "acer, density marginal"

@@ -184,15 +184,15 @@ def test_walker_learns_to_stay_up_longer_on_the_quick_profile(cli, tmp_path):
 @pytest.mark.parametrize("arm", ["white", "autocorrelated"])
 def test_gait_walker_still_walks_after_training_regression_guard(cli, tmp_path, arm):
     """A regression guard, not a learning test: `fig3c_gait`'s arms (walker + reference
-    gait, δ = 0.03), 200 episodes: 40–56 min each here (docs/results.md, 2026-12-17).
+    gait, δ = 0.03), 200 episodes: 15 min each here (docs/results.md, 2026-12-21).
 
     The trained policy mean, played without noise after training (10 episodes per seed),
     walks the whole 12 s in every episode of every seed, forward at over 0.5 m/s (per
     step the reward is the alive bonus + forward speed, so speed = return / length − bonus).
-    Measured under conf/reward/walk_fast.yaml (same seeds, `reproduce fig3c_gait`): 0 of 100
-    falling in both arms, 0.776 and 0.816 m/s. The untrained policy does this too (the gait
-    alone walks 0.767 m/s): this guards that the learned correction keeps it so, which
-    slower critics did not (86 % of training episodes falling at critic step 1e-3).
+    Measured at the preset's critic step 1e-2 (same seeds, `reproduce fig3c_gait`): 0 of 100
+    falling in both arms, 0.759 and 0.812 m/s. The untrained policy does this too (the gait
+    alone walks 0.767 m/s): this guards that the learned correction keeps it so, which a
+    slower critic did not (1e-3: 32 of 100 falling in the autocorrelated arm).
     """
     from acnoise_cli.config.compose import compose_config
     from acnoise_cli.experiments.panels import arm_overrides

@@ -294,6 +294,15 @@ def learner(store: dict | str) -> str:
     return learner_text(read_config(configs[0])["algo"])
 
 
+def panel_learners(stores: dict) -> str:
+    """The panel's learner, or each arm's where they differ (a white arm stored under
+    the marginal density serves a conditional panel: white noise has no state)."""
+    per_arm = {arm: learner(store) for arm, store in stores.items()}
+    if len(set(per_arm.values())) == 1:
+        return next(iter(per_arm.values()))
+    return "; ".join(f"{arm} {text}" for arm, text in per_arm.items())
+
+
 def _markdown(manifest: dict, data: dict) -> str:
     lines = [f"# {manifest['figure']}: measured against the paper's claims", ""]
     for panel, (_, table) in data.items():
@@ -301,8 +310,7 @@ def _markdown(manifest: dict, data: dict) -> str:
         lines += [f"## {panel}: {meta['title']}", "", f"Paper: {meta['claim']}", ""]
         stores = manifest["panels"][panel]
         runs = "; ".join(f"{arm} `{arm_path(store).name}`" for arm, store in stores.items())
-        learners = sorted({learner(store) for store in stores.values()})
-        lines += [f"Runs: {runs}", "", f"Learner: {', '.join(learners)}.", ""]
+        lines += [f"Runs: {runs}", "", f"Learner: {panel_learners(stores)}.", ""]
         lines += [f"- {line}" for line in _verdict(table)]
         excluded = [f"{r.arm}: {r.excluded_seeds}" for r in table.itertuples()
                     if r.excluded_seeds not in ("[]", "")]
