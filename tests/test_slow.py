@@ -184,7 +184,7 @@ def test_walker_learns_to_stay_up_longer_on_the_quick_profile(cli, tmp_path):
 @pytest.mark.parametrize("arm", ["white", "autocorrelated"])
 def test_gait_walker_still_walks_after_training_regression_guard(cli, tmp_path, arm):
     """A regression guard, not a learning test: `fig3c_gait`'s arms (walker + reference
-    gait, δ = 0.03), 200 episodes: 15 min each here (docs/results.md, 2026-12-21).
+    gait, δ = 0.03), 200 episodes: 15–17 min each here (docs/results.md, 2026-12-21).
 
     The trained policy mean, played without noise after training (10 episodes per seed),
     walks the whole 12 s in every episode of every seed, forward at over 0.5 m/s (per
