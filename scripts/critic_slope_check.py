@@ -54,16 +54,16 @@ class Learner:
     """The trained agent's mean and value on numpy inputs, whichever learner it is."""
 
     def __init__(self, trainer: BatchTrainer):
-        self.nets, self.scale = trainer.agent.nets, trainer.obs_scale
-        self.conditional = trainer.agent_inputs > trainer.env.obs_dim
+        self.nets, self.scale, self._view = (trainer.agent.nets, trainer.obs_scale,
+                                             trainer.noise_view)
+        self.conditional = self._view.extra_inputs > 0
         self.std = trainer.noise.fresh_std() if self.conditional else None
         self._torch = hasattr(self.nets, "actor_mean")  # ACER (torch_nets), else mlp's
 
-    def agent_inputs(self, obs: np.ndarray, noise) -> np.ndarray:
-        """What the agent sees now: scaled observations, and the noise's state if it
-        conditions on it."""
-        extra = [noise.state()[0]] if self.conditional else []
-        return np.concatenate([obs * self.scale, *extra], axis=1)
+    def agent_inputs(self, obs: np.ndarray) -> np.ndarray:
+        """What the agent sees now, as the trainer builds it: scaled observations, and
+        the noise's state if it conditions on it."""
+        return self._view.inputs(obs * self.scale)[0]
 
     def inputs(self, obs: np.ndarray, past: np.ndarray) -> np.ndarray:
         """Scaled observations (rows, obs) and the past ζ (rows, M−1, D) ÷ their std."""
@@ -154,7 +154,6 @@ def main() -> None:
     args = parser.parse_args()
     trainer, task = load_trainer(args.run, slopes=not args.units_only)
     learner, gamma = Learner(trainer), trainer.agent.setup.gamma
-    horizon = args.horizon or math.ceil(math.log(5e-4) / math.log(gamma))
     steps = sorted(map(int, args.at.split(",")))
     print(f"{args.run.name}: episodes done {trainer.stats.finished.tolist()}, γ {gamma}")
     if args.units_only:
@@ -163,6 +162,7 @@ def main() -> None:
         print("saturated critic units (|pre| ≥ 9), mean over seeds still up, per visited step:",
               np.round(shares, 3).tolist())
         return
+    horizon = args.horizon or math.ceil(math.log(5e-4) / math.log(gamma))
     h, rng = args.h * learner.std, np.random.default_rng(args.seed)
     directions = np.random.default_rng(args.seed + 1)
     print(f"h {h:.4f}, horizon {horizon}")
@@ -183,15 +183,15 @@ def visit(trainer: BatchTrainer, learner: Learner, at: list[int]):
     env, noise = trainer.env, trainer.noise
     obs = env.reset()
     noise.reset()
-    up = np.ones(len(obs), bool)
+    x, up = learner.agent_inputs(obs), np.ones(len(obs), bool)
     for step in range(1, max(at) + 1):
-        x = learner.agent_inputs(obs, noise)
         obs, _, terminated, _ = env.step(learner.mean(x[:, None])[:, 0] + noise.sample())
+        x = learner.agent_inputs(obs)
         up &= ~terminated  # fallen, or off the track: every rollout ends at once, slope 0
         if step in at:
             past = (noise.state()[0].reshape(len(obs), -1, env.action_dim) * learner.std
                     if learner.conditional else None)
-            yield step, obs.copy(), past, up.copy(), learner.agent_inputs(obs, noise)
+            yield step, obs.copy(), past, up.copy(), x
 
 
 def measure(trainer, task, learner, point, h, directions, rollouts, horizon, rng) -> tuple:

@@ -181,6 +181,12 @@ class BatchTrainer:
         return self._dt
 
     @property
+    def noise_view(self) -> NoiseConditioning | Unconditioned:
+        """How the agent sees the noise: its inputs from scaled observations, and whether
+        they include the noise's state."""
+        return self._view
+
+    @property
     def agent_inputs(self) -> int:
         """The agent's input size: the env's observations, and the noise's state if it
         conditions on it."""
