@@ -280,10 +280,12 @@ def test_the_compiled_and_the_stepwise_state_recursions_agree(kind, params):
 
 
 @pytest.mark.parametrize(("kind", "params"), [NOISES[2], NOISES[3]])
-def test_the_direction_with_a_re_estimated_start_is_the_gradient_of_its_objective(kind, params):
-    """AR(1) and OU: the start state is ξ_{i−1} under θ, so the window's score also moves
-    g(s_{i−1}): the hand-written direction against autograd of D·(log π + V) + the pathwise
-    part (held fixed), the density's σ that of the fresh draws."""
+def test_the_direction_with_a_re_estimated_start_holds_the_start_state_fixed(kind, params):
+    """AR(1) and OU: the start state is ξ_{i−1} under θ, re-estimated for the ratios and the
+    critic's inputs, but a state: the hand-written direction against autograd of
+    D·(log π + V) + the pathwise part (held fixed), with g(s_{i−1}) held fixed too. Moving
+    it as well would count g's effect on the next state twice, once here and once in the
+    pathwise term of the window before (docs/conditional.md)."""
     agent, f = conditional_agent(kind, params, bound_penalty=0.0)
     win = agent.draw_windows()
     D, conditioned = agent._correction_terms(win)
@@ -302,11 +304,11 @@ def test_the_direction_with_a_re_estimated_start_is_the_gradient_of_its_objectiv
 
     mem = agent.mem
     steps, before = mem.gather(win.start), mem.gather((win.start - 1) % mem.capacity)
-    x0 = agent._shift_state(mem.field(steps, "x"), start.error)
+    x0 = agent._shift_state(mem.field(steps, "x"), start)
     g, v = nets(x0)
-    g_before = nets(mem.field(before, "x"))[0]
-    cb = float(f.C @ f.B)
-    z_error = cb * (mem.field(before, "mean") - g_before) * win.continues[..., None]
+    g_before = nets(mem.field(before, "x"))[0].detach()
+    z_error = float(f.C @ f.B) * (mem.field(before, "mean") - g_before) * \
+        win.continues[..., None]
     innovation = mem.field(steps, "action") - g - z_error
     log_density = -0.5 * agent._inv_var * (innovation ** 2).sum(-1)
     pathwise = (conditioned.pathwise * g).sum(-1)

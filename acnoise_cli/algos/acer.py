@@ -216,8 +216,8 @@ class BatchedACER(ConditionalDensity):
 
     def _correction_terms(self, win: Windows) -> tuple[torch.Tensor, SimpleNamespace | None]:
         """(D (B, n), and for the conditional density what the actor's direction adds: the
-        pathwise part at each window start (B, n, out), and the re-estimated start state
-        (`_start_state`, or None); None for the marginal density)."""
+        pathwise part at each window start (B, n, out), and the error of the re-estimated
+        start state (`_start_error`, or None); None for the marginal density)."""
         mem, gamma = self.mem, self.setup.gamma
         seen = self.replayed(win)
         v, v_final = seen.v, self.nets.forward(seen.x_final)[1]
@@ -253,9 +253,8 @@ class BatchedACER(ConditionalDensity):
             # The actor does not read the noise state, so g comes from the recorded inputs and
             # V from the shifted ones: each half of the network once.
             mean = self.nets.actor_mean(x)
-            start = self._start_state(win) if self._restart else None
-            err, err_final = self._state_errors(win, mem.field(steps, "mean") - mean,
-                                                None if start is None else start.error)
+            start = self._start_error(win) if self._restart else None
+            err, err_final = self._state_errors(win, mem.field(steps, "mean") - mean, start)
             x, x_final = self._shift_state(x, err), self._shift_state(x_final, err_final)
             v = self.nets.value(x)
         diff = mem.field(steps, "action") - mean
@@ -278,34 +277,25 @@ class BatchedACER(ConditionalDensity):
                conditioned: SimpleNamespace | None = None) -> torch.Tensor:
         """(B, size): per agent, the minibatch's mean ascent direction of
         D·(log π(a_i|s_i) + V(s_i)) less the bound penalty, over every parameter; under the
-        conditional density (`_correction_terms`) plus the pathwise part along ∂g(s_i)/∂θ,
-        and, where the start state is re-estimated, the score's part along ∂g(s_{i−1})/∂θ."""
+        conditional density (`_correction_terms`) at the window's start state, and plus the
+        pathwise part along ∂g(s_i)/∂θ."""
         steps = self.mem.gather(win.start)
         x0, action0 = self.mem.field(steps, "x").contiguous(), self.mem.field(steps, "action")
         start = None if conditioned is None else conditioned.start
         if start is not None:  # the critic's inputs at the start, as in `replayed`
-            x0 = self._shift_state(x0, start.error)
+            x0 = self._shift_state(x0, start)
         g, _, hidden = self.nets.forward(x0)
         weight = D / D.shape[1]
         innovation = action0 - g
         if start is not None:
-            innovation = innovation - torch.einsum("s,bnso->bno", self._filter.C, start.error)
-        score = weight[..., None] * innovation * self._inv_var
-        du = score if conditioned is None or conditioned.pathwise is None else \
-            score + conditioned.pathwise / D.shape[1]
+            innovation = innovation - torch.einsum("s,bnso->bno", self._filter.C, start)
+        du = weight[..., None] * innovation * self._inv_var
+        if conditioned is not None and conditioned.pathwise is not None:
+            du = du + conditioned.pathwise / D.shape[1]
         if self._bound is not None and self._penalty:
             excess = torch.relu(g.abs() - self._bound) * torch.sign(g)
             du = du - (2 * self._penalty / D.shape[1]) * excess
-        if start is None:
-            return self.nets.direction(x0, hidden, du, weight)
-        # z_i = ξ_{i−1} = a_{i−1} − g(s_{i−1}) moves with g at the step before: ∂z_i/∂g = −B,
-        # so the score's gradient there is −(C·B) times the one at the start.
-        du_before = -torch.dot(self._filter.C, self._filter.B) * score * \
-            win.continues[..., None]
-        return self.nets.direction(torch.cat([x0, start.x], dim=1),
-                                   torch.cat([hidden, start.hidden], dim=1),
-                                   torch.cat([du, du_before], dim=1),
-                                   torch.cat([weight, torch.zeros_like(weight)], dim=1))
+        return self.nets.direction(x0, hidden, du, weight)
 
     # --- checkpoints --------------------------------------------------------------------
 

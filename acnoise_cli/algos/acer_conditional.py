@@ -8,7 +8,6 @@ the trainer hands it a noise filter (`algos.conditioning`).
 from __future__ import annotations
 
 from dataclasses import replace
-from types import SimpleNamespace
 
 import numpy as np
 import torch
@@ -62,17 +61,17 @@ class ConditionalDensity:
         return replace(noise_filter, A=tensor(A), B=tensor(noise_filter.B),
                        C=tensor(noise_filter.C))
 
-    def _start_state(self, win: Windows) -> SimpleNamespace:
+    def _start_error(self, win: Windows) -> torch.Tensor:
         """For a state that is the last step's noise alone (A = B Cᵀ), each window's start
-        state as the current means would have left it: ε_0 = B (μ_old − g_θ) at the step
-        before (B, n, S, out), 0 where the window starts its episode; with that step's
-        inputs x (B, n, in + 1) and hidden units, for the actor's direction."""
+        state as the current means would have left it, less the recorded one:
+        ε_0 = B (μ_old − g_θ) at the step before (B, n, S, out), 0 where the window starts its
+        episode. A state, as ACERAC takes it: the actor is not moved through it, since the
+        pathwise term of the step before already carries g's effect on it
+        (docs/conditional.md)."""
         before = self.mem.gather((win.start - 1) % self.mem.capacity)
-        x = self.mem.field(before, "x").contiguous()
-        g, _, hidden = self.nets.forward(x)
+        g = self.nets.actor_mean(self.mem.field(before, "x").contiguous())
         delta = (self.mem.field(before, "mean") - g) * win.continues[..., None]
-        return SimpleNamespace(x=x, hidden=hidden,
-                               error=self._filter.B[:, None] * delta[..., None, :])
+        return self._filter.B[:, None] * delta[..., None, :]
 
     def _state_errors(self, win: Windows, delta: torch.Tensor,
                       start_error: torch.Tensor | None = None) -> tuple[torch.Tensor, ...]:
