@@ -13,7 +13,11 @@ or a MuJoCo task), at states its policy visits (fresh episodes, steps `--at`), i
 B moves the newest ζ of the MA(M) state by h = `--h` × its std, along a random unit
 direction in action space (drawn per seed and state; +1 with one action). `--units-only`
 prints instead the share of the critic's hidden units that are saturated there; it takes a
-run of any noise and density. Usage:
+run of any noise and density. `--pushes N` (an ACER run under the exact conditional form)
+compares instead, over N minibatches drawn from the run's memory, the actor's parameter
+directions from the score part and from the pathwise part alone: their norms, and their
+mean cosine between minibatches (about 0 for noise that averages out, near 1 for a push
+that repeats). Usage:
 
     python scripts/critic_slope_check.py RESULTS_DIR/runs/cartpole-autocorrelated-dt0.01-…
 """
@@ -151,8 +155,13 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=12345)
     parser.add_argument("--units-only", action="store_true",
                         help="only the share of saturated critic units at the visited states")
+    parser.add_argument("--pushes", type=int, default=0, metavar="N",
+                        help="only the actor's score and pathwise directions, N minibatches")
     args = parser.parse_args()
     trainer, task = load_trainer(args.run, slopes=not args.units_only)
+    if args.pushes:
+        print_pushes(trainer, args.pushes)
+        return
     learner, gamma = Learner(trainer), trainer.agent.setup.gamma
     steps = sorted(map(int, args.at.split(",")))
     print(f"{args.run.name}: episodes done {trainer.stats.finished.tolist()}, γ {gamma}")
@@ -174,6 +183,33 @@ def main() -> None:
     print(f"the value itself: corr(V(s, z), Monte-Carlo return) "
           f"{np.corrcoef(value[up], returns[up])[0, 1]:.3f}; mean V {value[up].mean():.2f}, "
           f"mean return {returns[up].mean():.2f}")
+
+
+def print_pushes(trainer: BatchTrainer, minibatches: int) -> None:
+    """Per seed: the norms of the actor's directions from the score and the pathwise part
+    of ACER's step, and their mean cosine between `minibatches` minibatches."""
+    agent = trainer.agent
+    if getattr(agent, "_with_pathwise", False) is not True or agent._filter is None:
+        raise SystemExit("--pushes: expected ACER under the conditional density, pathwise on")
+    print(f"episodes done {trainer.stats.finished.tolist()}")
+    parts = {"score": [], "pathwise": []}
+    for _ in range(minibatches):
+        win = agent.draw_windows()
+        D, conditioned = agent._correction_terms(win)
+        push = agent.actor_pushes(win, D, conditioned)
+        alone = torch.zeros_like(push.weight)  # the actor's part only
+        for name in parts:
+            parts[name].append(agent.nets.direction(push.x0, push.hidden, getattr(push, name),
+                                                    alone).clone())
+    for name, found in parts.items():
+        v = torch.stack(found)  # (minibatches, seeds, size)
+        unit = v / v.norm(dim=-1, keepdim=True)
+        cos = torch.einsum("rbs,qbs->brq", unit, unit)
+        between = (cos.sum((1, 2)) - minibatches) / (minibatches * (minibatches - 1))
+        show = lambda t, digits: np.array2string(t.double().numpy(), precision=digits)  # noqa: E731
+        print(f"{name:8s} norm {show(v.norm(dim=-1).mean(0), 1)}\n"
+              f"{'':8s} cosine between minibatches {show(between, 3)}\n"
+              f"{'':8s} norm of their mean {show(v.mean(0).norm(dim=-1), 1)}")
 
 
 def visit(trainer: BatchTrainer, learner: Learner, at: list[int]):

@@ -315,3 +315,22 @@ def test_the_direction_with_a_re_estimated_start_holds_the_start_state_fixed(kin
     objective = (D * (log_density + v) + pathwise).mean(dim=1).sum()
     (grad,) = torch.autograd.grad(objective, params_)
     torch.testing.assert_close(direction, grad, rtol=1e-4, atol=1e-6)
+
+
+def test_the_actor_pushes_add_up_to_the_ascent_direction():
+    """`actor_pushes` splits `ascent`'s push on g into parts (what `critic_slope_check.py
+    --pushes` compares); the direction is linear in the push, so the parts' directions and
+    the critic's add up to it."""
+    agent, _ = conditional_agent("moving_average", {"M": 3}, bound_penalty=0.5,
+                                 action_bound=0.05)
+    win = agent.draw_windows()
+    D, conditioned = agent._correction_terms(win)
+    push = agent.actor_pushes(win, D, conditioned)
+    assert push.pathwise.abs().sum() > 0 and push.penalty.abs().sum() > 0
+    none = torch.zeros_like(push.weight)
+    parts = [agent.nets.direction(push.x0, push.hidden, du, none).clone()  # a reused buffer
+             for du in (push.score, push.pathwise, -push.penalty)]
+    critic = agent.nets.direction(push.x0, push.hidden, torch.zeros_like(push.score),
+                                  push.weight).clone()
+    torch.testing.assert_close(sum(parts) + critic, agent.ascent(win, D, conditioned),
+                               rtol=1e-4, atol=1e-6)

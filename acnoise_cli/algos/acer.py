@@ -279,6 +279,18 @@ class BatchedACER(ConditionalDensity):
         D·(log π(a_i|s_i) + V(s_i)) less the bound penalty, over every parameter; under the
         conditional density (`_correction_terms`) at the window's start state, and plus the
         pathwise part along ∂g(s_i)/∂θ."""
+        push = self.actor_pushes(win, D, conditioned)
+        du = push.score if push.pathwise is None else push.score + push.pathwise
+        if push.penalty is not None:
+            du = du - push.penalty
+        return self.nets.direction(push.x0, push.hidden, du, push.weight)
+
+    def actor_pushes(self, win: Windows, D: torch.Tensor,
+                     conditioned: SimpleNamespace | None = None) -> SimpleNamespace:
+        """The parts of `ascent`'s push on g at each window start (B, n, out), each ÷ n:
+        `score` (D times the score), `pathwise` and the bound `penalty` (None where there
+        is none); with the starts' inputs `x0`, hidden units and the critic's `weight` D/n,
+        as `nets.direction` takes them."""
         steps = self.mem.gather(win.start)
         x0, action0 = self.mem.field(steps, "x").contiguous(), self.mem.field(steps, "action")
         start = None if conditioned is None else conditioned.start
@@ -289,13 +301,15 @@ class BatchedACER(ConditionalDensity):
         innovation = action0 - g
         if start is not None:
             innovation = innovation - torch.einsum("s,bnso->bno", self._filter.C, start)
-        du = weight[..., None] * innovation * self._inv_var
-        if conditioned is not None and conditioned.pathwise is not None:
-            du = du + conditioned.pathwise / D.shape[1]
+        pathwise = None if conditioned is None or conditioned.pathwise is None else \
+            conditioned.pathwise / D.shape[1]
+        penalty = None
         if self._bound is not None and self._penalty:
             excess = torch.relu(g.abs() - self._bound) * torch.sign(g)
-            du = du - (2 * self._penalty / D.shape[1]) * excess
-        return self.nets.direction(x0, hidden, du, weight)
+            penalty = (2 * self._penalty / D.shape[1]) * excess
+        return SimpleNamespace(x0=x0, hidden=hidden, weight=weight, pathwise=pathwise,
+                               score=weight[..., None] * innovation * self._inv_var,
+                               penalty=penalty)
 
     # --- checkpoints --------------------------------------------------------------------
 
