@@ -15,6 +15,7 @@ from acnoise_cli.analysis.aggregate import (
     learning_curve,
     paired_difference,
     summarize,
+    tenth_gain,
 )
 
 
@@ -102,6 +103,20 @@ def test_late_rise_measures_a_rising_curve_and_a_flat_one():
     first_tenth = 100 * (1 - np.exp(-np.arange(1, 21) / 10)).mean()  # episodes 1-20 of 200
     # Episode noise (σ 5): the gain's sd is 5 √(2/20) / √10 = 0.5 over 20 episodes, 10 seeds.
     assert flat["gain"] == pytest.approx(100 - first_tenth, abs=3 * 0.5)
+
+
+def test_tenth_gain_bootstraps_each_seeds_last_tenth_minus_its_first():
+    runs = saturating_runs()  # 200 episodes: the tenths are episodes 1-20 and 181-200
+    by_seed = runs.sort_values("episode").groupby("seed")["return"]
+    gains = (by_seed.apply(lambda r: r.iloc[-20:].mean() - r.iloc[:20].mean())).to_numpy()
+    out = tenth_gain(runs, np.random.default_rng(0))
+    est, low, high = bootstrap_ci(gains[:, None], "mean", np.random.default_rng(0))
+    assert (out["gain"], out["gain_low"], out["gain_high"]) == pytest.approx(
+        (est[0], low[0], high[0]), rel=1e-12)
+    assert out["gain"] == pytest.approx(late_rise(runs, np.random.default_rng(0))["gain"])
+    # The same curve run backwards declines: its CI lies below 0.
+    declining = runs.assign(**{"return": -runs["return"]})
+    assert tenth_gain(declining, np.random.default_rng(0))["gain_high"] < 0 < out["gain_low"]
 
 
 def test_paired_difference_pairs_seeds_by_index():

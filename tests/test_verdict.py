@@ -4,16 +4,21 @@ import numpy as np
 import pandas as pd
 from test_aggregate import saturating_runs, synthetic_runs
 
-from acnoise_cli.analysis.aggregate import final_by_seed, late_rise, paired_difference
-from acnoise_cli.analysis.fig3 import final_verdict
+from acnoise_cli.analysis.aggregate import (
+    final_by_seed,
+    late_rise,
+    paired_difference,
+    tenth_gain,
+)
+from acnoise_cli.analysis.fig3 import _gain_line, final_verdict
 
 
 def rows(white: pd.DataFrame, auto: pd.DataFrame) -> tuple[pd.Series, pd.Series]:
     """The two arms' summary rows, as panel_data makes them."""
     rng = np.random.default_rng(0)
     paired = paired_difference(final_by_seed(auto), final_by_seed(white), rng)
-    return tuple(pd.Series({"episodes": int(r["episode"].max()), **late_rise(r, rng), **paired})
-                 for r in (white, auto))
+    return tuple(pd.Series({"episodes": int(r["episode"].max()), **late_rise(r, rng),
+                            **tenth_gain(r, rng), **paired}) for r in (white, auto))
 
 
 def test_too_few_episodes_are_never_judged():
@@ -33,3 +38,11 @@ def test_flat_curves_are_judged_by_the_paired_ci():
     assert higher == "The paired CI of the difference excludes 0: autocorrelated ends higher."
     same = final_verdict(*rows(white, saturating_runs(seed=1)))
     assert same.startswith("The paired CI of the difference covers 0")
+
+
+def test_the_gain_line_names_an_arm_that_declined_and_only_it():
+    white = saturating_runs()
+    declining = white.assign(**{"return": -white["return"]})
+    line = _gain_line(*rows(white, declining))
+    assert line.endswith("declined (CI below 0): autocorrelated.") and "white +" in line
+    assert _gain_line(*rows(white, white)).endswith("no arm's CI lies below 0.")

@@ -114,10 +114,23 @@ def late_rise(runs: pd.DataFrame, rng: np.random.Generator, fraction: float = 0.
     x = np.arange(width) - (width - 1) / 2
     change = width * (x @ (last - last.mean(axis=0))) / (x @ x)
     est, low, high = bootstrap_ci(change[:, None], "mean", rng)
-    tenth = max(1, int(round(len(table) * 0.1)))
-    gain = (table.iloc[-tenth:].mean(axis=0) - table.iloc[:tenth].mean(axis=0)).mean()
     return {"rise": float(est[0]), "rise_low": float(low[0]), "rise_high": float(high[0]),
-            "gain": float(gain)}
+            "gain": float(_tenth_gains(table).mean())}
+
+
+def tenth_gain(runs: pd.DataFrame, rng: np.random.Generator) -> dict[str, float]:
+    """Whether a curve declined: per seed, its mean return over the last 10 % of episodes
+    minus its mean over the first 10 %; the mean over seeds with a 95 % bootstrap CI
+    (gain, gain_low, gain_high). A CI wholly below 0 says the seeds end lower than they
+    began."""
+    est, low, high = bootstrap_ci(_tenth_gains(seed_matrix(runs))[:, None], "mean", rng)
+    return {"gain": float(est[0]), "gain_low": float(low[0]), "gain_high": float(high[0])}
+
+
+def _tenth_gains(table: pd.DataFrame) -> np.ndarray:
+    """Per seed (a column of seed_matrix): last 10 % of episodes' mean − first 10 %'s."""
+    tenth = max(1, int(round(len(table) * 0.1)))
+    return (table.iloc[-tenth:].mean(axis=0) - table.iloc[:tenth].mean(axis=0)).to_numpy()
 
 
 def episodes_to_threshold(runs: pd.DataFrame, threshold: float, block: int = 10,

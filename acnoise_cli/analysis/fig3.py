@@ -19,6 +19,7 @@ from acnoise_cli.analysis.aggregate import (
     learning_curve,
     paired_difference,
     summarize,
+    tenth_gain,
 )
 from acnoise_cli.core.columns import SMOOTHNESS_COLUMNS, SMOOTHNESS_PANEL, TEMPERATURE_PANEL
 from acnoise_cli.core.errors import UserError
@@ -63,6 +64,7 @@ def panel_data(panel: str, arms: dict[str, dict | str], meta: dict, statistic: s
     rng = np.random.default_rng(seed)
     eval_rng = np.random.default_rng([seed, 1])  # its own: the other CIs stay as before
     judge_rng = np.random.default_rng([seed, 2])  # likewise for the verdict's statistics
+    gain_rng = np.random.default_rng([seed, 3])  # and for the first-to-last gain's CI
     curves, rows, finals, temps = {}, [], {}, {}
     for arm, store in arms.items():
         ok, missing = arm_runs(store)
@@ -90,7 +92,7 @@ def panel_data(panel: str, arms: dict[str, dict | str], meta: dict, statistic: s
                      **_arm_row(ok, summary, bad, rng),
                      **_noise_free(load_evaluations(seed_dirs), eval_rng),
                      **(_against_primitive(seed_dirs, eval_rng) if meta["servo_health"] else {}),
-                     **late_rise(ok, judge_rng)})
+                     **late_rise(ok, judge_rng), **tenth_gain(ok, gain_rng)})
     table = pd.DataFrame(rows)
     if {"white", "autocorrelated"} <= set(finals):  # the same numbers on both arms' rows
         paired = paired_difference(finals["autocorrelated"], finals["white"], judge_rng)
@@ -188,7 +190,7 @@ def _verdict(table: pd.DataFrame) -> list[str]:
              f"[{a['final_low']:.1f}, {a['final_high']:.1f}] (95 % bootstrap CI over seeds).",
              f"Paired difference, autocorrelated − white ({int(w['n_pairs'])} seeds paired by "
              f"index): {w['diff']:.1f} [{w['diff_low']:.1f}, {w['diff_high']:.1f}].",
-             final_verdict(w, a)]
+             final_verdict(w, a), _gain_line(w, a)]
     lines.append(f"Mean ‖a_t − a_{{t−1}}‖² per step, last 10 %: white "
                  f"{w['mean_sq_action_increment']:.3g}, autocorrelated "
                  f"{a['mean_sq_action_increment']:.3g} (smaller: smoother control).")
@@ -206,6 +208,18 @@ def _verdict(table: pd.DataFrame) -> list[str]:
     if np.isfinite(ew) and np.isfinite(ea) and ew > 0:
         lines.append(f"Autocorrelated / white episodes to threshold: {ea / ew:.2f}.")
     return lines
+
+
+def _gain_line(w, a) -> str:
+    """Each arm's last 10 % of episodes against its first 10 %: did it decline?"""
+    gains = [f"{name} {row['gain']:+.1f} [{row['gain_low']:+.1f}, {row['gain_high']:+.1f}]"
+             for name, row in (("white", w), ("autocorrelated", a))]
+    declined = [name for name, row in (("white", w), ("autocorrelated", a))
+                if row["gain_high"] < 0]
+    verdict = (f"declined (CI below 0): {', '.join(declined)}" if declined
+               else "no arm's CI lies below 0")
+    return (f"Last 10 % of episodes minus the first 10 %, per seed (95 % bootstrap CI): "
+            f"{'; '.join(gains)}; {verdict}.")
 
 
 def _temperature_line(w, a) -> str:
