@@ -114,7 +114,7 @@ def test_tenth_gain_bootstraps_each_seeds_last_tenth_minus_its_first():
     assert (out["gain"], out["gain_low"], out["gain_high"]) == pytest.approx(
         (est[0], low[0], high[0]), rel=1e-12)
     assert out["gain"] == pytest.approx(late_rise(runs, np.random.default_rng(0))["gain"])
-    # The same curve run backwards declines: its CI lies below 0.
+    # The same curve upside down declines: its CI lies below 0.
     declining = runs.assign(**{"return": -runs["return"]})
     assert tenth_gain(declining, np.random.default_rng(0))["gain_high"] < 0 < out["gain_low"]
 
