@@ -201,12 +201,12 @@ def print_pushes(trainer: BatchTrainer, minibatches: int) -> None:
         for name in parts:
             parts[name].append(agent.nets.direction(push.x0, push.hidden, getattr(push, name),
                                                     alone).clone())
+    show = lambda t, digits: np.array2string(t.double().numpy(), precision=digits)  # noqa: E731
     for name, found in parts.items():
         v = torch.stack(found)  # (minibatches, seeds, size)
         unit = v / v.norm(dim=-1, keepdim=True)
         cos = torch.einsum("rbs,qbs->brq", unit, unit)
         between = (cos.sum((1, 2)) - minibatches) / (minibatches * (minibatches - 1))
-        show = lambda t, digits: np.array2string(t.double().numpy(), precision=digits)  # noqa: E731
         print(f"{name:8s} norm {show(v.norm(dim=-1).mean(0), 1)}\n"
               f"{'':8s} cosine between minibatches {show(between, 3)}\n"
               f"{'':8s} norm of their mean {show(v.mean(0).norm(dim=-1), 1)}")

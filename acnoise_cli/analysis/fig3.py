@@ -212,10 +212,10 @@ def _verdict(table: pd.DataFrame) -> list[str]:
 
 def _gain_line(w, a) -> str:
     """Each arm's last 10 % of episodes against its first 10 %: did it decline?"""
+    arms = (("white", w), ("autocorrelated", a))
     gains = [f"{name} {row['gain']:+.1f} [{row['gain_low']:+.1f}, {row['gain_high']:+.1f}]"
-             for name, row in (("white", w), ("autocorrelated", a))]
-    declined = [name for name, row in (("white", w), ("autocorrelated", a))
-                if row["gain_high"] < 0]
+             for name, row in arms]
+    declined = [name for name, row in arms if row["gain_high"] < 0]
     verdict = (f"declined (CI below 0): {', '.join(declined)}" if declined
                else "no arm's CI lies below 0")
     return (f"Last 10 % of episodes minus the first 10 %, per seed (95 % bootstrap CI): "
