@@ -8,6 +8,7 @@ import torch
 from scipy import stats
 
 from acnoise_cli.algos.acer import BatchedACER
+from acnoise_cli.algos import mlp_kernels as kernels
 from acnoise_cli.algos.actor_critic import BatchedActorCritic
 from acnoise_cli.algos.conditioning import NoiseConditioning
 from acnoise_cli.config.compose import compose_config
@@ -334,3 +335,73 @@ def test_the_actor_pushes_add_up_to_the_ascent_direction():
                                   push.weight).clone()
     torch.testing.assert_close(sum(parts) + critic, agent.ascent(win, D, conditioned),
                                rtol=1e-4, atol=1e-6)
+
+
+def history_log_density(agent, f, obs, actions, t, params, z0):
+    """log p(a_t | the episode before it) + const under actor weights `params` (1, size):
+    the innovations recovered from the episode's start, ζ_u = a_u − g(s_u) − C·z_u,
+    z_{u+1} = A z_u + B ζ_u, from the given start state z0 (S, out) (the brute force of
+    docs/conditional.md)."""
+    saved = agent.nets.params.copy()
+    agent.nets.params[...] = params
+    z = z0
+    try:
+        for u in range(t + 1):
+            zeta = actions[u] - agent.nets.forward(obs[u][None])[0][0] - f.C @ z
+            z = f.A @ z + np.outer(f.B, zeta)
+    finally:
+        agent.nets.params[...] = saved
+    return -0.5 * agent._inv_var * float(zeta @ zeta)
+
+
+@pytest.mark.parametrize(("kind", "params"), NOISES)
+def test_the_history_score_is_the_gradient_of_the_actions_log_density_given_the_episode(
+        kind, params):
+    """score=history: (ζ_t/q)(∂g/∂θ + C ∂z_t/∂θ) at every step of an episode equals the
+    central finite difference of log p(a_t | history), the state recovered from the start
+    under the perturbed weights, on every actor weight the policy reads."""
+    rng = np.random.default_rng(5)
+    noise = process(kind, params, rows=1)
+    f, view = noise.state_filter(), NoiseConditioning(noise)
+    setup = Setup(dt=0.1, gamma=0.9, lam=0.8, sigma=SIGMA, actor_lr=0.01, critic_lr=0.01)
+    agent = BatchedActorCritic(ENV_DIM + view.extra_inputs, ACTION_DIM, setup,
+                               [np.random.default_rng(1)], hidden=4, score="history",
+                               **view.agent_options())
+    agent.nets.params += rng.normal(0, 0.3, agent.nets.params.shape) * agent._actor_params
+    agent.nets.params[:, ~agent._actor_step.astype(bool) & agent._actor_params] = 0.0  # blind
+    readable = np.flatnonzero(agent._actor_step > 0)
+    obs, actions = [], []
+    z0 = noise.state()[0].reshape(f.size, ACTION_DIM) * f.scale  # given, whatever θ
+    for t in range(9):
+        inputs, predicted = view.inputs(rng.normal(size=(1, ENV_DIM)))
+        mean, _, hidden = agent.nets.forward(inputs)
+        action = mean + noise.sample()
+        zeta = action - predicted - mean
+        extra = np.zeros((1, agent.nets.layout.size))
+        kernels.history_score_rows(agent.nets.params, inputs, hidden, zeta, agent._inv_var,
+                                   np.ones((1, ACTION_DIM)), *agent.history_constants(),
+                                   *agent.nets.dims, extra)
+        score = agent.nets.gradient(inputs, hidden, zeta * agent._inv_var)[0] + extra[0]
+        obs.append(inputs[0])
+        actions.append(action[0])
+        h = 1e-6
+        for i in readable:
+            up, down = agent.nets.params.copy(), agent.nets.params.copy()
+            up[0, i] += h
+            down[0, i] -= h
+            numeric = (history_log_density(agent, f, obs, actions, t, up, z0) -
+                       history_log_density(agent, f, obs, actions, t, down, z0)) / (2 * h)
+            assert score[i] == pytest.approx(numeric, rel=1e-5, abs=1e-6), (t, i)
+
+
+def test_the_history_score_moves_a_conditional_run_and_nothing_without_a_state():
+    """score=history changes a conditional actor-critic run on MA(3) noise, and changes
+    nothing under white noise or the marginal density."""
+    noisy = ["policy=autocorrelated", "policy.M=3"]
+    history = ["algo.score=history"]
+    assert trained("actor_critic", "conditional", [*noisy, *history]).returns != \
+        trained("actor_critic", "conditional", noisy).returns
+    assert trained("actor_critic", "conditional", ["policy=white", *history]).returns == \
+        trained("actor_critic", "marginal", ["policy=white"]).returns
+    assert trained("actor_critic", "marginal", [*noisy, *history]).returns == \
+        trained("actor_critic", "marginal", noisy).returns

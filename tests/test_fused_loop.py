@@ -31,6 +31,8 @@ def run_steps(t, steps):
                                         "algo.density=conditional"],
                                        ["dt=0.02", "policy=autocorrelated",
                                         "algo.density=conditional", "algo.pathwise=false"],
+                                       ["dt=0.02", "policy=autocorrelated",
+                                        "algo.density=conditional", "algo.score=history"],
                                        ["dt=0.1", "policy=white", "algo.density=conditional"]])
 def test_fused_and_generic_paths_give_the_same_numbers(overrides):
     fused, generic = run(trainer(overrides)), run(trainer(overrides, fused=False))

@@ -382,6 +382,26 @@ def test_pathwise_false_is_its_own_run_only_where_there_is_a_noise_state(algo):
         assert name(*setting, "algo.pathwise=true") == name(*setting)
 
 
+def test_the_history_score_is_its_own_run_only_where_there_is_a_noise_state():
+    """algo.score=state (every earlier run's) keeps existing names; history names a new run
+    under the conditional density on autocorrelated noise, whatever algo.pathwise says
+    (it has no pathwise term), and nowhere else."""
+    from acnoise_cli.config.compose import compose_config
+    from acnoise_cli.config.store_names import config_dir
+
+    def name(*overrides):
+        return config_dir(Path("r"), compose_config(["algo=actor_critic", *overrides]), 0.1,
+                          10).name
+
+    for setting in (["policy=autocorrelated", "algo.density=conditional"],
+                    ["policy=autocorrelated"], ["policy=white", "algo.density=conditional"]):
+        conditioned = setting == ["policy=autocorrelated", "algo.density=conditional"]
+        history = name(*setting, "algo.score=history")
+        assert (history != name(*setting)) == conditioned, setting
+        assert name(*setting, "algo.score=state") == name(*setting)
+        assert name(*setting, "algo.score=history", "algo.pathwise=false") == history
+
+
 def test_the_git_state_is_read_once_per_process(monkeypatch):
     """A run's meta names the commit its process loaded: a commit made during a long
     reproduce does not relabel the arms that start after it."""

@@ -47,14 +47,11 @@ class ConditionalDensity:
                f"noise_filter has {noise_filter.size} state components per action dimension; "
                f"the critic's {state_inputs} extra inputs need {state_inputs / action_dim:g}")
         tensor = lambda a: torch.as_tensor(a, dtype=torch.float32, device=self.device)  # noqa: E731
-        # A has one entry per row at most (a shift, or α): A z = z[source] · coef, which
-        # keeps every window's arithmetic elementwise, its own whatever shares the batch.
+        # A z = z[source] · coef keeps every window's arithmetic elementwise, its own
+        # whatever shares the batch.
         A = np.asarray(noise_filter.A, dtype=float)
-        require(((A != 0).sum(axis=1) <= 1).all(),
-               "noise_filter: a state transition with one entry per row at most is expected")
-        source = np.abs(A).argmax(axis=1)
-        self._transition = (torch.as_tensor(source, device=self.device),
-                            tensor(A[np.arange(len(A)), source]))
+        source, coef = noise_filter.sparse_transition()
+        self._transition = (torch.as_tensor(source, device=self.device), tensor(coef))
         # A = B Cᵀ: the state after a step is that step's noise alone (AR(1), OU), so one step
         # back recovers it under any means, as ACERAC re-estimates it. Not so for MA(M).
         self._restart = bool(np.allclose(A, np.outer(noise_filter.B, noise_filter.C)))

@@ -13,7 +13,9 @@ unchanged. Traces restart at every episode start.
 `algo.density=conditional` (`algos.conditioning`, docs/conditional.md): the last inputs are the
 noise's state, read by the critic only; the density is the action's law given that state,
 and the actor also follows the pathwise term γ ∂V(s', z')/∂g, since the next noise state z'
-moves with the policy mean.
+moves with the policy mean. With `score=history` it takes instead the score of the action
+given the episode's history, the noise state as the current weights recover it from the
+episode's actions: exact without the critic's slope, and no pathwise term.
 """
 
 from __future__ import annotations
@@ -27,6 +29,9 @@ from acnoise_cli.core.noise import StateFilter
 from acnoise_cli.core.timescale import Setup
 
 
+SCORES = ("state", "history")
+
+
 class BatchedActorCritic:
     """B agents' actor g(s; θ) and critic V(s; w), learning online from their own steps."""
 
@@ -35,7 +40,7 @@ class BatchedActorCritic:
                  action_bound: float | None = None, squash_mean: bool = False,
                  pullback: float = 1.0, critic_only_inputs: int = 0,
                  density_sigma: float | None = None, noise_filter: StateFilter | None = None,
-                 pathwise: bool = True, device: str = "cpu"):
+                 pathwise: bool = True, score: str = "state", device: str = "cpu"):
         if device != "cpu":  # a compiled CPU loop: one 40-unit net per step gains nothing on a GPU
             raise ValueError(f"device={device}: the classic actor-critic runs on the cpu only; "
                              "valid: cpu (algo=acer runs on cuda too)")
@@ -61,8 +66,15 @@ class BatchedActorCritic:
         self._inv_var = 1.0 / sigma**2 if sigma > 0 else 0.0
         self._filter = noise_filter if noise_filter is not None and noise_filter.size else None
         require(isinstance(pathwise, bool), f"pathwise={pathwise!r}: expected true or false")
-        self._with_pathwise = pathwise  # False: an ablation (conf/algo/acer.yaml)
+        require(score in SCORES, f"score={score!r} is invalid; valid: {', '.join(SCORES)}")
+        # The history score needs no pathwise term: it carries g's effect on the state itself.
+        self._history = score == "history" and self._filter is not None
+        self._with_pathwise = pathwise and not self._history  # False alone: an ablation
         self._state_inputs = slice(obs_dim - critic_only_inputs, obs_dim)
+        self._z_grad = np.zeros((self.n_agents, self._filter.size if self._history else 0,
+                                 action_dim, layout.size))
+        self._extra = np.zeros((self.n_agents, layout.size if self._history else 0))
+        self._actor_params = layout.actor_mask()
         # Beyond the actuator range every action clips to the same force, the log-density
         # gradient carries no signal, and the actor can drift there for good (seen: agents
         # that push off the track every episode). Two remedies: squash_mean, g = b·tanh(z/b)
@@ -97,12 +109,16 @@ class BatchedActorCritic:
             self.nets.gradient(self._obs, self._hidden,
                                self._pathwise(hidden_next, terminated) * slope).copy()
         gamma, decay, inv_var, step_size, bound, pullback_step = self.update_constants()
+        if self._history:
+            kernels.history_score_rows(
+                self.nets.params, f64(self._obs), self._hidden, f64(action) - self._mean,
+                inv_var, f64(slope), *self.history_constants(), *self.nets.dims, self._extra)
         kernels.actor_critic_update(
             self.nets.params, self.trace, self.nets.grad, f64(self._obs), self._hidden,
             self._mean, self._value, f64(action), f64(reward),
             self.nets.critic_value(hidden_next),
             np.ascontiguousarray(terminated, dtype=np.bool_), gamma, decay, inv_var, slope,
-            step_size, bound, pullback_step, *self.nets.dims, td)
+            step_size, bound, pullback_step, *self.nets.dims, self._extra, td)
         if pathwise is not None:  # the actor's part of it only
             self.nets.params += self._actor_step * pathwise
         return td
@@ -129,6 +145,19 @@ class BatchedActorCritic:
         return (self._state_inputs.start, np.ascontiguousarray(self._filter.B, dtype=float),
                 weight, self._actor_step)
 
+    def history_constants(self) -> tuple[np.ndarray, ...]:
+        """(Z (B, S, out, size), source, coef, B, C (S,), the actor's parameters (size,)):
+        history_score_row's state and fixed inputs, for this class and `fused_loop`. S = 0
+        unless score=history under the conditional density."""
+        if not self._history:
+            empty = np.zeros(0)
+            return (self._z_grad, np.zeros(0, np.int64), empty, empty, empty,
+                    self._actor_params)
+        f = self._filter
+        source, coef = f.sparse_transition()
+        return (self._z_grad, np.ascontiguousarray(source, dtype=np.int64), f64(coef),
+                f64(f.B), f64(f.C), self._actor_params)
+
     def update_constants(self) -> tuple[float, float, float, np.ndarray, float, np.ndarray]:
         """(γ, γλ, 1/σ², step size per parameter, pull-back bound (≤ 0: off), pull-back
         step per parameter): the update's fixed inputs, for this class and `fused_loop`."""
@@ -142,12 +171,17 @@ class BatchedActorCritic:
         return self._squash
 
     def start_episodes(self, mask: np.ndarray) -> None:
-        """Clear the traces of agents whose next step starts a new episode."""
+        """Clear the traces of agents whose next step starts a new episode (the noise state
+        they start from is given, so its gradient too)."""
         self.trace[mask] = 0.0
+        self._z_grad[mask] = 0.0
 
     def state(self) -> dict[str, np.ndarray]:
         """Everything that determines future numbers, as plain arrays (for checkpoints)."""
-        return {"params": self.nets.params, "trace": self.trace}
+        arrays = {"params": self.nets.params, "trace": self.trace}
+        if self._history:
+            arrays["state_gradient"] = self._z_grad
+        return arrays
 
     def load_state(self, state: dict[str, np.ndarray]) -> None:
         for key, target in self.state().items():

@@ -259,17 +259,21 @@ def actor_critic_row(p: np.ndarray, e: np.ndarray, g: np.ndarray, obs: np.ndarra
                      reward: float, next_value: float, terminated: bool, gamma: float,
                      decay: float, inv_var: float, slope: np.ndarray, step_size: np.ndarray,
                      bound: float, pullback_step: np.ndarray, n_in: int, h: int, n_out: int,
-                     u: np.ndarray) -> float:
+                     u: np.ndarray, extra: np.ndarray) -> float:
     """One TD(λ) actor-critic step of one agent (see actor_critic.py); returns its TD error.
 
     g (size,) and u (out,) are scratch.  bound ≤ 0 turns the pull-back off.  slope (out,)
     multiplies the actor's output gradient (1 for a linear mean, 1 − tanh² for a squashed one).
+    extra (size,) is added to the score (empty: nothing).
     """
     bootstrap = 0.0 if terminated else next_value
     td = reward + gamma * bootstrap - value
     for o in range(n_out):
         u[o] = (action[o] - mean[o]) * inv_var * slope[o]
     gradient_row(p, obs, hidden, u, n_in, h, n_out, g)
+    if extra.shape[0] > 0:  # the history score's part (history_score_row)
+        for i in range(p.shape[0]):
+            g[i] += extra[i]
     for i in range(p.shape[0]):
         e[i] = decay * e[i] + g[i]
         p[i] += td * (step_size[i] * e[i])
@@ -285,11 +289,69 @@ def actor_critic_update(params: np.ndarray, trace: np.ndarray, grad: np.ndarray,
                         next_value: np.ndarray, terminated: np.ndarray, gamma: float,
                         decay: float, inv_var: float, slope: np.ndarray,
                         step_size: np.ndarray, bound: float, pullback_step: np.ndarray,
-                        n_in: int, h: int, n_out: int, td: np.ndarray) -> None:
-    """actor_critic_row for every agent k (row k of each array); td (B,) written."""
+                        n_in: int, h: int, n_out: int, extra: np.ndarray,
+                        td: np.ndarray) -> None:
+    """actor_critic_row for every agent k (row k of each array; extra (B, size) or (B, 0));
+    td (B,) written."""
     u = np.empty(n_out)
     for k in range(params.shape[0]):
         td[k] = actor_critic_row(
             params[k], trace[k], grad[k], obs[k], hidden[k], mean[k], value[k], action[k],
             reward[k], next_value[k], terminated[k], gamma, decay, inv_var, slope[k],
-            step_size, bound, pullback_step, n_in, h, n_out, u)
+            step_size, bound, pullback_step, n_in, h, n_out, u, extra[k])
+
+
+@njit(cache=True)
+def history_score_row(p: np.ndarray, x: np.ndarray, hidden: np.ndarray, zeta: np.ndarray,
+                      inv_var: float, slope: np.ndarray, z_grad: np.ndarray,
+                      source: np.ndarray, coef: np.ndarray, b_vec: np.ndarray,
+                      c_vec: np.ndarray, actor: np.ndarray, n_in: int, h: int, n_out: int,
+                      unit: np.ndarray, scratch: np.ndarray, old: np.ndarray,
+                      extra: np.ndarray) -> None:
+    """The score of a_t given the episode's history, beyond ∂g/∂θ (docs/conditional.md),
+    and the step of its trace. With ζ_t the innovation and Z = ∂z_t(θ)/∂θ (S, out, size),
+    the noise state as the current weights recover it from the episode's actions:
+
+        extra ← Σ_o ζ_o/q · Σ_s C_s Z[s, o]
+        Z[s, o] ← coef_s Z[source_s, o] − B_s (∂g_o/∂θ + Σ_s C_s Z[s, o])    (∂z_{t+1}/∂θ)
+
+    On the actor's parameters only (`actor`, size); slope (out,) as in actor_critic_row.
+    unit (out,), scratch (size,) and old (S,) are scratch."""
+    n_state, size = z_grad.shape[0], z_grad.shape[2]
+    for i in range(size):
+        extra[i] = 0.0
+    for o in range(n_out):
+        weight = zeta[o] * inv_var
+        for s in range(n_state):
+            cs = c_vec[s] * weight
+            for i in range(size):
+                extra[i] += cs * z_grad[s, o, i]
+    for o in range(n_out):
+        for j in range(n_out):
+            unit[j] = 0.0
+        unit[o] = slope[o]
+        gradient_row(p, x, hidden, unit, n_in, h, n_out, scratch)  # ∂g_o/∂θ on the actor's
+        for i in range(size):
+            if not actor[i]:
+                continue
+            moved = scratch[i]  # −∂ζ_o/∂θ
+            for s in range(n_state):
+                old[s] = z_grad[s, o, i]
+                moved += c_vec[s] * old[s]
+            for s in range(n_state):
+                z_grad[s, o, i] = coef[s] * old[source[s]] - b_vec[s] * moved
+
+
+@njit(cache=True)
+def history_score_rows(params: np.ndarray, x: np.ndarray, hidden: np.ndarray,
+                       zeta: np.ndarray, inv_var: float, slope: np.ndarray,
+                       z_grad: np.ndarray, source: np.ndarray, coef: np.ndarray,
+                       b_vec: np.ndarray, c_vec: np.ndarray, actor: np.ndarray, n_in: int,
+                       h: int, n_out: int, extra: np.ndarray) -> None:
+    """history_score_row for every agent k (row k of each array)."""
+    unit, old = np.empty(n_out), np.empty(z_grad.shape[1])
+    scratch = np.empty(params.shape[1])
+    for k in range(params.shape[0]):
+        history_score_row(params[k], x[k], hidden[k], zeta[k], inv_var, slope[k], z_grad[k],
+                          source, coef, b_vec, c_vec, actor, n_in, h, n_out, unit, scratch,
+                          old, extra[k])

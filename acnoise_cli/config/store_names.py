@@ -26,6 +26,7 @@ _IDENTITY_IF_SET = (("policy", "correlation_time_s"), ("policy", "power"))
 # (tests/test_conditional.py), so its arms under either density are one run, trained once.
 _DEFAULT_DENSITY = "marginal"
 _STATELESS_NOISE = "white"
+_DEFAULT_SCORE = "state"
 
 def config_hash(cfg: DictConfig, episodes: int) -> str:
     """8 hex digits identifying everything that changes a run's numbers, budget included."""
@@ -38,8 +39,11 @@ def config_hash(cfg: DictConfig, episodes: int) -> str:
     algo = data.get("algo", {})
     stateless = data.get("policy", {}).get("kind") == _STATELESS_NOISE
     unconditioned = stateless or algo.get("density", _DEFAULT_DENSITY) == _DEFAULT_DENSITY
-    # algo.pathwise came later, true in every earlier run, and means nothing without a state.
-    if algo.get("pathwise") is True or unconditioned:
+    # algo.pathwise and the actor-critic's algo.score came later, true and "state" in every
+    # earlier run; neither means anything without a state, nor pathwise with score=history.
+    if algo.get("score") == _DEFAULT_SCORE or unconditioned:
+        algo.pop("score", None)
+    if algo.get("pathwise") is True or unconditioned or "score" in algo:
         algo.pop("pathwise", None)
     if "density" in algo and unconditioned:
         del algo["density"]

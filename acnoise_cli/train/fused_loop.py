@@ -36,6 +36,7 @@ from acnoise_cli.algos.mlp_kernels import (
     critic_head_row,
     gradient_row,
     heads_row,
+    history_score_row,
     preactivation_row,
     state_slope_row,
     tanh_inplace,
@@ -127,6 +128,12 @@ class AgentState(NamedTuple):
     b_vec: np.ndarray
     path_weight: float
     actor_step: np.ndarray
+    z_grad: np.ndarray  # ... history_constants(); (B, 0, out, size) unless score=history
+    source: np.ndarray
+    coef: np.ndarray
+    state_b: np.ndarray
+    state_c: np.ndarray
+    actor: np.ndarray
 
 
 class StatsState(NamedTuple):
@@ -163,7 +170,8 @@ def _run(state: tuple, limit: int) -> int:
     the noise block is used up. Returns the steps taken; the loop's terminated, truncated
     and td (B,) are the last step's. Under the conditional density (b_vec not empty) the
     agent's inputs are the observations and the noise's state, its own action a − Σ past ζ,
-    and the actor also takes the pathwise step (actor_critic.BatchedActorCritic.learn).
+    and the actor also takes the pathwise step, or with score=history (z_grad not empty)
+    the history score's part instead (actor_critic.BatchedActorCritic.learn).
 
     state: a FusedState as plain tuples, named again here. Why: numba's dispatcher types
     plain tuples in C but namedtuples in Python, which added ~20–25 µs to each call (a call
@@ -176,6 +184,9 @@ def _run(state: tuple, limit: int) -> int:
     n_agents, n_obs = loop.obs.shape
     n_in, nh, n_out = agent.n_in, agent.nh, agent.n_out
     conditional = agent.b_vec.shape[0] > 0
+    history = agent.z_grad.shape[1] > 0
+    extra = np.zeros(agent.params.shape[1] if history else 0)
+    unit, old = np.empty(n_out), np.empty(agent.z_grad.shape[1])
     hidden, hidden_next = np.empty(2 * nh), np.empty(nh)  # at s: actor, critic; at s': critic
     mean, xi, action, u = np.empty(n_out), np.empty(n_out), np.empty(n_out), np.empty(n_out)
     predicted, own, du = np.empty(n_out), np.empty(n_out), np.empty(n_out)
@@ -212,15 +223,21 @@ def _run(state: tuple, limit: int) -> int:
             next_value = critic_head_row(p, hidden_next, n_in, nh, n_out)
             for o in range(n_out):
                 own[o] = action[o] - predicted[o] if conditional else action[o]
-            if conditional:
+            if history:
+                for o in range(n_out):
+                    du[o] = own[o] - mean[o]
+                history_score_row(p, x, hidden, du, agent.inv_var, slope, agent.z_grad[k],
+                                  agent.source, agent.coef, agent.state_b, agent.state_c,
+                                  agent.actor, n_in, nh, n_out, unit, path, old, extra)
+            elif conditional:
                 state_slope_row(p, hidden_next, n_in, nh, n_out, agent.first_state,
                                 agent.b_vec, agent.path_weight * (0.0 if crashed else 1.0), du)
                 gradient_row(p, x, hidden, du, n_in, nh, n_out, path)
             loop.td[k] = actor_critic_row(
                 p, agent.trace[k], agent.grad[k], x, hidden, mean, value, own, reward,
                 next_value, crashed, agent.gamma, agent.decay, agent.inv_var, slope,
-                agent.step_size, agent.bound, agent.pullback_step, n_in, nh, n_out, u)
-            if conditional:
+                agent.step_size, agent.bound, agent.pullback_step, n_in, nh, n_out, u, extra)
+            if conditional and not history:
                 for i in range(p.shape[0]):
                     p[i] += agent.actor_step[i] * path[i]
             slot = stats.length[k] % log_size  # as EpisodeStats: past its budget it wraps
@@ -261,7 +278,8 @@ class FusedCartPoleLoop:
             cartpole.TRACK_LIMIT, env.terminal_penalty, env.reward_factor, env.max_steps)
         self._agent_state = AgentState(agent.nets.params, agent.trace, agent.nets.grad,
                                        *agent.update_constants(), *agent.nets.dims,
-                                       *agent.pathwise_constants())
+                                       *agent.pathwise_constants(),
+                                       *agent.history_constants())
         self._stats_state = StatsState(stats.actions, stats.forces, stats.ret, stats.length,
                                        stats.env_steps)
 

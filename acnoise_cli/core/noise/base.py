@@ -34,6 +34,17 @@ class StateFilter:
         """S, the state components per action dimension."""
         return self.C.shape[0]
 
+    def sparse_transition(self) -> tuple[np.ndarray, np.ndarray]:
+        """(source, coef), each (S,), with A z = z[source] · coef: every noise kind's A has
+        one entry per row at most (a shift, or α), which keeps the learners' recursions
+        elementwise. ValueError for an A that has more."""
+        A = np.asarray(self.A, dtype=float)
+        if not ((A != 0).sum(axis=1) <= 1).all():
+            raise ValueError("noise_filter: a state transition with one entry per row at most "
+                             "is expected")
+        source = np.abs(A).argmax(axis=1)
+        return source, A[np.arange(len(A)), source]
+
 
 class _RowNormals:
     """Standard-normal vectors, one pair of independent streams per row, drawn in blocks.
