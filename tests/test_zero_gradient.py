@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from acnoise_cli.algos.acer import BatchedACER
+from acnoise_cli.algos.actor_critic import BatchedActorCritic
 from acnoise_cli.algos.conditioning import NoiseConditioning, Unconditioned
 from acnoise_cli.core.noise import make_noise
 from acnoise_cli.core.timescale import Setup
@@ -98,3 +99,40 @@ def test_under_the_conditional_density_the_policy_mean_does_not_drift(noise):
 def test_under_the_marginal_density_the_slope_drifts_with_any_autocorrelated_noise(noise):
     low, high = t_interval(drift(steps=1500, epsilon=0.1, **NOISES[noise])[1])
     assert low > 0 or high < 0
+
+
+def drift_actor_critic(kind: str, steps: int, seeds: int = 10, epsilon: float = 0.1,
+                       density: str = "marginal", score: str = "state", **noise) -> np.ndarray:
+    """`drift` for the classic actor-critic: (2, seeds), each seed's change of its policy
+    mean (level, slope) over `steps` steps of the constant task, its critic V ≡ 0 frozen."""
+    setup = Setup(dt=0.1, gamma=0.9, lam=0.5, sigma=0.5, M=noise.get("M", 1),
+                  actor_lr=1e-2, critic_lr=0.0)
+    process = make_noise(kind, 0.5, (seeds, 1), [np.random.default_rng(k) for k in range(seeds)],
+                         **noise)
+    view = NoiseConditioning(process) if density == "conditional" else Unconditioned()
+    rngs = [np.random.default_rng(1000 + k) for k in range(seeds)]
+    agent = BatchedActorCritic(1 + view.extra_inputs, 1, setup, rngs, hidden=8, score=score,
+                               **view.agent_options())
+    agent.nets.layout.views(agent.nets.params)[4][...] = 0.0  # w2c: V ≡ 0, every d is ε
+    before, state = level_and_slope(agent, view.extra_inputs), np.zeros((seeds, 1))
+    for _ in range(steps):
+        inputs, predicted = view.inputs(state)
+        action = agent.act(inputs, process.sample())
+        state = 0.8 * state + action
+        agent.learn(action - predicted, np.full(seeds, epsilon), view.inputs(state)[0],
+                    np.zeros(seeds, bool))
+    return level_and_slope(agent, view.extra_inputs) - before
+
+
+@pytest.mark.parametrize("noise", list(NOISES))
+def test_the_actor_critics_mean_drifts_under_the_marginal_density_only(noise):
+    """The actor-critic's eligibility trace carries the marginal score's bias too: its slope
+    drifts. Scored given the noise state, or given the episode (score=history), it does
+    not. With V ≡ 0 the pathwise term is 0, so this cannot tell those two apart."""
+    low, high = t_interval(drift_actor_critic(steps=1500, **NOISES[noise])[1])
+    assert low > 0 or high < 0
+    for score in ("state", "history"):
+        for change in drift_actor_critic(steps=1500, density="conditional", score=score,
+                                         **NOISES[noise]):
+            low, high = t_interval(change)
+            assert low < 0 < high, score
