@@ -367,9 +367,8 @@ def test_the_history_score_is_the_gradient_of_the_actions_log_density_given_the_
     agent = BatchedActorCritic(ENV_DIM + view.extra_inputs, ACTION_DIM, setup,
                                [np.random.default_rng(1)], hidden=4, score="history",
                                **view.agent_options())
-    agent.nets.params += rng.normal(0, 0.3, agent.nets.params.shape) * agent._actor_params
-    agent.nets.params[:, ~agent._actor_step.astype(bool) & agent._actor_params] = 0.0  # blind
-    readable = np.flatnonzero(agent._actor_step > 0)
+    readable = agent._moving  # the actor's weights, less the zeros from the noise state
+    agent.nets.params[:, readable] += rng.normal(0, 0.3, (1, len(readable)))
     obs, actions = [], []
     z0 = noise.state()[0].reshape(f.size, ACTION_DIM) * f.scale  # given, whatever θ
     for t in range(9):

@@ -71,10 +71,11 @@ class BatchedActorCritic:
         self._history = score == "history" and self._filter is not None
         self._with_pathwise = pathwise and not self._history  # False alone: an ablation
         self._state_inputs = slice(obs_dim - critic_only_inputs, obs_dim)
+        # Z = ∂z/∂θ on the actor's weights that move (not those from the noise state).
+        self._moving = np.flatnonzero(self._actor_step > 0)
         self._z_grad = np.zeros((self.n_agents, self._filter.size if self._history else 0,
-                                 action_dim, layout.size))
+                                 action_dim, len(self._moving)))
         self._extra = np.zeros((self.n_agents, layout.size if self._history else 0))
-        self._actor_params = layout.actor_mask()
         # Beyond the actuator range every action clips to the same force, the log-density
         # gradient carries no signal, and the actor can drift there for good (seen: agents
         # that push off the track every episode). Two remedies: squash_mean, g = b·tanh(z/b)
@@ -146,17 +147,16 @@ class BatchedActorCritic:
                 weight, self._actor_step)
 
     def history_constants(self) -> tuple[np.ndarray, ...]:
-        """(Z (B, S, out, size), source, coef, B, C (S,), the actor's parameters (size,)):
+        """(Z (B, S, out, R), source, coef, B, C (S,), the R moving actor weights' indices):
         history_score_row's state and fixed inputs, for this class and `fused_loop`. S = 0
         unless score=history under the conditional density."""
         if not self._history:
             empty = np.zeros(0)
-            return (self._z_grad, np.zeros(0, np.int64), empty, empty, empty,
-                    self._actor_params)
+            return (self._z_grad, np.zeros(0, np.int64), empty, empty, empty, self._moving)
         f = self._filter
         source, coef = f.sparse_transition()
         return (self._z_grad, np.ascontiguousarray(source, dtype=np.int64), f64(coef),
-                f64(f.B), f64(f.C), self._actor_params)
+                f64(f.B), f64(f.C), self._moving)
 
     def update_constants(self) -> tuple[float, float, float, np.ndarray, float, np.ndarray]:
         """(γ, γλ, 1/σ², step size per parameter, pull-back bound (≤ 0: off), pull-back

@@ -305,53 +305,52 @@ def actor_critic_update(params: np.ndarray, trace: np.ndarray, grad: np.ndarray,
 def history_score_row(p: np.ndarray, x: np.ndarray, hidden: np.ndarray, zeta: np.ndarray,
                       inv_var: float, slope: np.ndarray, z_grad: np.ndarray,
                       source: np.ndarray, coef: np.ndarray, b_vec: np.ndarray,
-                      c_vec: np.ndarray, actor: np.ndarray, n_in: int, h: int, n_out: int,
+                      c_vec: np.ndarray, moving: np.ndarray, n_in: int, h: int, n_out: int,
                       unit: np.ndarray, scratch: np.ndarray, old: np.ndarray,
                       extra: np.ndarray) -> None:
     """The score of a_t given the episode's history, beyond ∂g/∂θ (docs/conditional.md),
-    and the step of its trace. With ζ_t the innovation and Z = ∂z_t(θ)/∂θ (S, out, size),
-    the noise state as the current weights recover it from the episode's actions:
+    and the step of its trace. With ζ_t the innovation and Z = ∂z_t(θ)/∂θ (S, out, R), the
+    noise state as the current weights recover it from the episode's actions:
 
         extra ← Σ_o ζ_o/q · Σ_s C_s Z[s, o]
         Z[s, o] ← coef_s Z[source_s, o] − B_s (∂g_o/∂θ + Σ_s C_s Z[s, o])    (∂z_{t+1}/∂θ)
 
-    On the actor's parameters only (`actor`, size); slope (out,) as in actor_critic_row.
-    unit (out,), scratch (size,) and old (S,) are scratch."""
-    n_state, size = z_grad.shape[0], z_grad.shape[2]
-    for i in range(size):
+    On the R actor weights that move (`moving`, their indices in the row; the others keep
+    extra 0); slope (out,) as in actor_critic_row. unit (out,), scratch (size,) and old (S,)
+    are scratch."""
+    n_state, n_moving = z_grad.shape[0], moving.shape[0]
+    for i in range(extra.shape[0]):
         extra[i] = 0.0
     for o in range(n_out):
         weight = zeta[o] * inv_var
         for s in range(n_state):
             cs = c_vec[s] * weight
-            for i in range(size):
-                extra[i] += cs * z_grad[s, o, i]
+            for r in range(n_moving):
+                extra[moving[r]] += cs * z_grad[s, o, r]
     for o in range(n_out):
         for j in range(n_out):
             unit[j] = 0.0
         unit[o] = slope[o]
         gradient_row(p, x, hidden, unit, n_in, h, n_out, scratch)  # ∂g_o/∂θ on the actor's
-        for i in range(size):
-            if not actor[i]:
-                continue
-            moved = scratch[i]  # −∂ζ_o/∂θ
+        for r in range(n_moving):
+            shifted = scratch[moving[r]]  # −∂ζ_o/∂θ
             for s in range(n_state):
-                old[s] = z_grad[s, o, i]
-                moved += c_vec[s] * old[s]
+                old[s] = z_grad[s, o, r]
+                shifted += c_vec[s] * old[s]
             for s in range(n_state):
-                z_grad[s, o, i] = coef[s] * old[source[s]] - b_vec[s] * moved
+                z_grad[s, o, r] = coef[s] * old[source[s]] - b_vec[s] * shifted
 
 
 @njit(cache=True)
 def history_score_rows(params: np.ndarray, x: np.ndarray, hidden: np.ndarray,
                        zeta: np.ndarray, inv_var: float, slope: np.ndarray,
                        z_grad: np.ndarray, source: np.ndarray, coef: np.ndarray,
-                       b_vec: np.ndarray, c_vec: np.ndarray, actor: np.ndarray, n_in: int,
+                       b_vec: np.ndarray, c_vec: np.ndarray, moving: np.ndarray, n_in: int,
                        h: int, n_out: int, extra: np.ndarray) -> None:
     """history_score_row for every agent k (row k of each array)."""
     unit, old = np.empty(n_out), np.empty(z_grad.shape[1])
     scratch = np.empty(params.shape[1])
     for k in range(params.shape[0]):
         history_score_row(params[k], x[k], hidden[k], zeta[k], inv_var, slope[k], z_grad[k],
-                          source, coef, b_vec, c_vec, actor, n_in, h, n_out, unit, scratch,
+                          source, coef, b_vec, c_vec, moving, n_in, h, n_out, unit, scratch,
                           old, extra[k])

@@ -128,12 +128,12 @@ class AgentState(NamedTuple):
     b_vec: np.ndarray
     path_weight: float
     actor_step: np.ndarray
-    z_grad: np.ndarray  # ... history_constants(); (B, 0, out, size) unless score=history
+    z_grad: np.ndarray  # ... history_constants(); (B, 0, out, R) unless score=history
     source: np.ndarray
     coef: np.ndarray
     state_b: np.ndarray
     state_c: np.ndarray
-    actor: np.ndarray
+    moving: np.ndarray
 
 
 class StatsState(NamedTuple):
@@ -228,7 +228,7 @@ def _run(state: tuple, limit: int) -> int:
                     du[o] = own[o] - mean[o]
                 history_score_row(p, x, hidden, du, agent.inv_var, slope, agent.z_grad[k],
                                   agent.source, agent.coef, agent.state_b, agent.state_c,
-                                  agent.actor, n_in, nh, n_out, unit, path, old, extra)
+                                  agent.moving, n_in, nh, n_out, unit, path, old, extra)
             elif conditional:
                 state_slope_row(p, hidden_next, n_in, nh, n_out, agent.first_state,
                                 agent.b_vec, agent.path_weight * (0.0 if crashed else 1.0), du)
