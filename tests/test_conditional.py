@@ -404,3 +404,10 @@ def test_the_history_score_moves_a_conditional_run_and_nothing_without_a_state()
         trained("actor_critic", "marginal", ["policy=white"]).returns
     assert trained("actor_critic", "marginal", [*noisy, *history]).returns == \
         trained("actor_critic", "marginal", noisy).returns
+
+
+def test_resume_with_the_history_score_is_bit_identical(assert_resume_is_bit_identical):
+    """Mid-episode (the generic path steps one step at a time), so the checkpoint must carry
+    the history score's trace Z, which only an episode's start clears."""
+    assert_resume_is_bit_identical(["dt=0.05", "policy=autocorrelated", "algo.squash_mean=true",
+                                    "algo.density=conditional", "algo.score=history"], steps=150)
