@@ -7,8 +7,8 @@ import pytest
 import torch
 from scipy import stats
 
-from acnoise_cli.algos.acer import BatchedACER
 from acnoise_cli.algos import mlp_kernels as kernels
+from acnoise_cli.algos.acer import BatchedACER
 from acnoise_cli.algos.actor_critic import BatchedActorCritic
 from acnoise_cli.algos.conditioning import NoiseConditioning
 from acnoise_cli.config.compose import compose_config

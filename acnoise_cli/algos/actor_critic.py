@@ -28,7 +28,6 @@ from acnoise_cli.core.checks import require
 from acnoise_cli.core.noise import StateFilter
 from acnoise_cli.core.timescale import Setup
 
-
 SCORES = ("state", "history")
 
 
