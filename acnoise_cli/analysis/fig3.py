@@ -292,12 +292,16 @@ def threshold_name(threshold_of: str) -> str:
 
 
 def learner_text(algo) -> str:
-    """'acer, density marginal' (', no pathwise term' where algo.pathwise=false drops it)
-    from an algo config (a mapping)."""
+    """'acer, density marginal' from an algo config (a mapping); under the conditional
+    density ', history score' where algo.score=history takes it, else ', no pathwise term'
+    where algo.pathwise=false drops it."""
     density = algo.get("density", "marginal")
-    ablation = ", no pathwise term" if density == "conditional" and \
-        algo.get("pathwise", True) is False else ""
-    return f"{algo['name']}, density {density}{ablation}"
+    form = ""
+    if density == "conditional" and algo.get("score", "state") == "history":
+        form = ", history score"
+    elif density == "conditional" and algo.get("pathwise", True) is False:
+        form = ", no pathwise term"
+    return f"{algo['name']}, density {density}{form}"
 
 
 def learner(store: dict | str) -> str:

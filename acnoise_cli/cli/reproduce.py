@@ -27,16 +27,26 @@ from acnoise_cli.store.files import check_writable
 
 
 def list_figures(overrides: list[str] | None = None) -> str:
-    """The figures and panels, each with its algorithm and density under `overrides`."""
+    """The figures and panels, each with its algorithm and density under `overrides`. An
+    override that some panels' learner lacks (the actor-critic's algo.score on an ACER
+    panel) is named on those panels; one that no panel takes is bad input."""
     lines = ["Figures and panels (acnoise reproduce NAME):"]
     for figure, panels in FIGURES.items():
         lines.append(f"  {figure}: {', '.join(panels)}")
+    errors = []
     for panel in group_options("experiment"):
-        cfg = compose_config([f"experiment={panel}", *(overrides or [])])
+        try:
+            cfg = compose_config([f"experiment={panel}", *(overrides or [])])
+        except UserError as err:
+            errors.append(err)
+            lines.append(f"  {panel}: not under these overrides: {err}")
+            continue
         missing = missing_parts(panel)
         ready = "ready" if not missing else f"not yet: {'; '.join(missing)}"
         learner = learner_text(cfg.algo)
         lines.append(f"  {panel}: {cfg.experiment.title} ({learner}) — {ready}")
+    if len(errors) == len(group_options("experiment")):
+        raise errors[0]
     return "\n".join(lines)
 
 
