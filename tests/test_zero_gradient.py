@@ -6,7 +6,8 @@ under white noise ξ_t is independent of s_t and the score ε (a_t − g(s_t))/�
 under MA(3) noise ξ_t shares two of its three terms with ξ_{t−1}, and the marginal density
 N(g(s), σ²) that ACER uses (the paper's) makes the policy mean drift with its own noise.
 The conditional density (`algo.density=conditional`) scores ζ_t, the part of ξ_t drawn at
-step t, which nothing before it shows: the drift must vanish.
+step t, which nothing before it shows: the drift must vanish. The classic actor-critic's
+eligibility trace is checked the same way, under both of its conditional scores.
 """
 
 import numpy as np
@@ -23,7 +24,7 @@ pytestmark = pytest.mark.slow  # ~10 s per case here
 PROBES = np.linspace(-1.0, 1.0, 9)[:, None]  # states at which the policy mean is read
 
 
-def level_and_slope(agent: BatchedACER, extra: int) -> np.ndarray:
+def level_and_slope(agent, extra: int) -> np.ndarray:
     """(2, B): each agent's policy mean over the probe states, as its level (mean) and its
     least-squares slope in s (how much g follows the state, and so the past noise)."""
     b = agent.n_agents
@@ -47,6 +48,13 @@ def drift(kind: str, steps: int, seeds: int = 10, epsilon: float = 0.1,
                         batch_windows=32, learning_starts=100, window=10,
                         **view.agent_options())
     agent.nets.named()["w2c"].zero_()  # V ≡ 0 and, at critic step 0, frozen: every d is ε
+    return mean_change(agent, view, process, steps, epsilon)
+
+
+def mean_change(agent, view, process, steps: int, epsilon: float) -> np.ndarray:
+    """(2, B): each agent's change of its policy mean (level, slope) over `steps` steps of
+    the constant task, s_{t+1} = 0.8 s_t + a_t with reward ε."""
+    seeds = agent.n_agents
     before, state = level_and_slope(agent, view.extra_inputs), np.zeros((seeds, 1))
     for _ in range(steps):
         inputs, predicted = view.inputs(state)
@@ -114,21 +122,15 @@ def drift_actor_critic(kind: str, steps: int, seeds: int = 10, epsilon: float = 
     agent = BatchedActorCritic(1 + view.extra_inputs, 1, setup, rngs, hidden=8, score=score,
                                **view.agent_options())
     agent.nets.layout.views(agent.nets.params)[4][...] = 0.0  # w2c: V ≡ 0, every d is ε
-    before, state = level_and_slope(agent, view.extra_inputs), np.zeros((seeds, 1))
-    for _ in range(steps):
-        inputs, predicted = view.inputs(state)
-        action = agent.act(inputs, process.sample())
-        state = 0.8 * state + action
-        agent.learn(action - predicted, np.full(seeds, epsilon), view.inputs(state)[0],
-                    np.zeros(seeds, bool))
-    return level_and_slope(agent, view.extra_inputs) - before
+    return mean_change(agent, view, process, steps, epsilon)
 
 
 @pytest.mark.parametrize("noise", list(NOISES))
 def test_the_actor_critics_mean_drifts_under_the_marginal_density_only(noise):
     """The actor-critic's eligibility trace carries the marginal score's bias too: its slope
     drifts. Scored given the noise state, or given the episode (score=history), it does
-    not. With V ≡ 0 the pathwise term is 0, so this cannot tell those two apart."""
+    not. With V ≡ 0 the pathwise term is 0, so this cannot tell the state score from
+    pathwise=false."""
     low, high = t_interval(drift_actor_critic(steps=1500, **NOISES[noise])[1])
     assert low > 0 or high < 0
     for score in ("state", "history"):
