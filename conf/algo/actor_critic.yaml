@@ -16,6 +16,7 @@ pullback: 1.0
 density: marginal
 pathwise: true      # false drops the conditional density's pathwise term (conf/algo/acer.yaml)
 # Under the conditional density, the actor's score: state, that of a_t given the noise state
-# (with the pathwise term); history, that of a_t given the episode so far, the noise state as
-# the current weights recover it, exact without the critic's slope (no pathwise term; docs/conditional.md).
+# (with the pathwise term); history, that of a_t given the episode so far, the noise state
+# as the current weights recover it: exact without the critic's slope, no pathwise term
+# (docs/conditional.md).
 score: state
