@@ -280,6 +280,21 @@ def test_the_compiled_and_the_stepwise_state_recursions_agree(kind, params):
     assert compiled.abs().sum() > 0
 
 
+def autograd_nets(agent, params_):
+    """ACER's networks as a torch function of weights params_ (B, size), for autograd:
+    x (B, N, in + 1) → (g (B, N, out), V (B, N))."""
+    named = agent.nets.named(params_)
+    h = agent.nets.layout.n_hidden
+
+    def nets(x):
+        hidden = torch.tanh(torch.bmm(x[..., :-1], named["w1"]) + named["b1"][:, None])
+        g = torch.bmm(hidden[..., :h], named["w2a"]) + named["b2a"][:, None]
+        v = torch.bmm(hidden[..., h:], named["w2c"][..., None])[..., 0] + named["b2c"][:, None]
+        return g, v
+
+    return nets
+
+
 @pytest.mark.parametrize(("kind", "params"), [NOISES[2], NOISES[3]])
 def test_the_direction_with_a_re_estimated_start_holds_the_start_state_fixed(kind, params):
     """AR(1) and OU: the start state is ξ_{i−1} under θ, re-estimated for the ratios and the
@@ -294,14 +309,7 @@ def test_the_direction_with_a_re_estimated_start_holds_the_start_state_fixed(kin
     assert start is not None and win.continues.any() and not win.continues.all()
     direction = agent.ascent(win, D, conditioned).clone()
     params_ = agent.nets.params.clone().requires_grad_(True)
-    named = agent.nets.named(params_)
-    h = agent.nets.layout.n_hidden
-
-    def nets(x):
-        hidden = torch.tanh(torch.bmm(x[..., :-1], named["w1"]) + named["b1"][:, None])
-        g = torch.bmm(hidden[..., :h], named["w2a"]) + named["b2a"][:, None]
-        v = torch.bmm(hidden[..., h:], named["w2c"][..., None])[..., 0] + named["b2c"][:, None]
-        return g, v
+    nets = autograd_nets(agent, params_)
 
     mem = agent.mem
     steps, before = mem.gather(win.start), mem.gather((win.start - 1) % mem.capacity)
@@ -411,3 +419,42 @@ def test_resume_with_the_history_score_is_bit_identical(assert_resume_is_bit_ide
     the history score's trace Z, which only an episode's start clears."""
     assert_resume_is_bit_identical(["dt=0.05", "policy=autocorrelated", "algo.squash_mean=true",
                                     "algo.density=conditional", "algo.score=history"], steps=150)
+
+
+@pytest.mark.parametrize(("kind", "params"), [NOISES[2], NOISES[3]])
+def test_acers_history_score_moves_g_before_the_window_through_its_start_state(kind, params):
+    """ACER, score=history (AR(1), OU): the hand-written direction against autograd of
+    D·(log π(a_i | the episode) + V), the start state ξ_{i−1} = a_{i−1} − g(s_{i−1})
+    recovered under θ and differentiated through, and no pathwise term."""
+    agent, f = conditional_agent(kind, params, bound_penalty=0.0, score="history")
+    win = agent.draw_windows()
+    D, conditioned = agent._correction_terms(win)
+    assert conditioned.pathwise is None and win.continues.any() and not win.continues.all()
+    direction = agent.ascent(win, D, conditioned).clone()
+    params_ = agent.nets.params.clone().requires_grad_(True)
+    nets = autograd_nets(agent, params_)
+
+    mem = agent.mem
+    steps, before = mem.gather(win.start), mem.gather((win.start - 1) % mem.capacity)
+    g, v = nets(agent._shift_state(mem.field(steps, "x"), conditioned.start))
+    g_before = nets(mem.field(before, "x"))[0]
+    z_error = float(f.C @ f.B) * (mem.field(before, "mean") - g_before) * \
+        win.continues[..., None]
+    innovation = mem.field(steps, "action") - g - z_error
+    log_density = -0.5 * agent._inv_var * (innovation ** 2).sum(-1)
+    objective = (D * (log_density + v)).mean(dim=1).sum()
+    (grad,) = torch.autograd.grad(objective, params_)
+    torch.testing.assert_close(direction, grad, rtol=1e-4, atol=1e-6)
+
+
+def test_acers_history_score_is_refused_under_a_moving_average():
+    with pytest.raises(ValueError, match="score=history: ACER has it for ar1 and ou"):
+        conditional_agent("moving_average", {"M": 3}, score="history")
+
+
+@pytest.mark.parametrize("policy", [["policy=ar1"], ["policy=ou"]])
+def test_acer_trains_under_the_history_score(policy):
+    out = trained("acer", "conditional", [*policy, "algo.score=history"])
+    assert out.status == ["finished", "finished"]
+    assert all(len(r) == 3 and np.isfinite(r).all() for r in out.returns)
+    assert out.returns != trained("acer", "conditional", policy).returns

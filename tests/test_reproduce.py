@@ -101,7 +101,9 @@ def test_reproduce_list_names_each_panels_learner_under_the_overrides(cli):
     assert code == 0 and "(acer, density conditional, no pathwise term)" in out
     code, out, _ = cli("reproduce", "--list", "algo.density=conditional", "algo.score=history")
     assert code == 0 and "(actor_critic, density conditional, history score)" in out
-    assert "fig3a: not under these overrides: unknown setting 'algo.score'" in out
+    code, out, _ = cli("reproduce", "--list", "algo.truncation=3")
+    assert code == 0 and \
+        "fig3b: not under these overrides: unknown setting 'algo.truncation'" in out
     code, _, err = cli("reproduce", "--list", "algo.densty=conditional")
     assert code == 2 and len(err.strip().splitlines()) == 1
 

@@ -48,6 +48,7 @@ _OUT_SCALE = 0.1  # output weights ~ U(±0.1/√H): the critic's, and the actor'
 _OPTIMIZERS = ("adam", "sgd")
 _LENGTHS = ("geometric", "fixed")
 _TRUNCATIONS = ("hard", "soft")
+_SCORES = ("state", "history")
 
 
 def _validate(memory, window, batch_windows, updates_per_step, truncation, truncation_kind,
@@ -85,13 +86,15 @@ class BatchedACER(ConditionalDensity):
                  actor_out_init: float = _OUT_SCALE, actor_warmup_steps: int = 0,
                  critic_only_inputs: int = 0, density_sigma: float | None = None,
                  noise_filter: StateFilter | None = None, pathwise: bool = True,
-                 device: str = "cpu"):
+                 score: str = "state", device: str = "cpu"):
         """critic_only_inputs: the last n of obs_dim inputs feed only the critic (the actor's
         weights from them stay 0); density_sigma: the std of N(g(s), ·) in the ratios and the
         score, σ by default; noise_filter: the law of motion of the noise state that those
         inputs show, for the conditional density (all three set by the trainer for
         `algo.density=conditional`, `algos.conditioning`); pathwise=False leaves out the
-        conditional density's pathwise term (an ablation, docs/conditional.md)."""
+        conditional density's pathwise term (an ablation, docs/conditional.md);
+        score=history scores a window's start given the episode so far (AR(1) and OU only):
+        through its re-estimated start state, with no pathwise term."""
         if setup.actor_lr is None or setup.critic_lr is None:
             raise ValueError("acer needs actor_lr and critic_lr (the task gives none)")
         _validate(memory, window, batch_windows, updates_per_step, truncation, truncation_kind,
@@ -112,7 +115,12 @@ class BatchedACER(ConditionalDensity):
         self._lr, self._critic_lr = self._step_sizes(critic_only_inputs)
         self._filter = self._conditional(noise_filter, critic_only_inputs, action_dim)
         require(isinstance(pathwise, bool), f"pathwise={pathwise!r}: expected true or false")
-        self._with_pathwise = pathwise
+        require(score in _SCORES, f"score={score!r} is invalid; valid: {', '.join(_SCORES)}")
+        self._history = score == "history" and self._filter is not None
+        require(not self._history or self._restart,
+                "score=history: ACER has it for ar1 and ou noise; under a moving average each "
+                "window would need ∂g/∂θ back to its episode's start (docs/conditional.md)")
+        self._with_pathwise = pathwise and not self._history
         self._state_inputs = slice(obs_dim - critic_only_inputs, obs_dim)
         self.mem = ReplayMemory(self.n_agents, memory, obs_dim, action_dim, self.device,
                                 keep_means=self._filter is not None)
@@ -283,7 +291,12 @@ class BatchedACER(ConditionalDensity):
         du = push.score if push.pathwise is None else push.score + push.pathwise
         if push.penalty is not None:
             du = du - push.penalty
-        return self.nets.direction(push.x0, push.hidden, du, push.weight)
+        x, hidden, weight = push.x0, push.hidden, push.weight
+        if push.before is not None:  # score=history: g(s_{i−1}) too, through the start state
+            x, hidden = torch.cat([x, push.before.x], 1), torch.cat([hidden, push.before.hidden], 1)
+            du, weight = torch.cat([du, push.before.du], 1), torch.cat(
+                [weight, torch.zeros_like(weight)], 1)
+        return self.nets.direction(x, hidden, du, weight)
 
     def actor_pushes(self, win: Windows, D: torch.Tensor,
                      conditioned: SimpleNamespace | None = None) -> SimpleNamespace:
@@ -307,9 +320,22 @@ class BatchedACER(ConditionalDensity):
         if self._bound is not None and self._penalty:
             excess = torch.relu(g.abs() - self._bound) * torch.sign(g)
             penalty = (2 * self._penalty / D.shape[1]) * excess
+        score = weight[..., None] * innovation * self._inv_var
         return SimpleNamespace(x0=x0, hidden=hidden, weight=weight, pathwise=pathwise,
-                               score=weight[..., None] * innovation * self._inv_var,
-                               penalty=penalty)
+                               score=score, penalty=penalty,
+                               before=self._history_push(win, score) if self._history else None)
+
+    def _history_push(self, win: Windows, score: torch.Tensor) -> SimpleNamespace:
+        """score=history: the push on g(s_{i−1}) of the start's score given the episode, the
+        start state ξ_{i−1} = a_{i−1} − g(s_{i−1}) recovered under θ (AR(1), OU), with the
+        inputs and hidden units of step i − 1 (`direction`'s rows). ∂ζ_i/∂g(s_{i−1}) = C·B
+        where the window does not start its episode, so the push is −(C·B) times the start's."""
+        before = self.mem.gather((win.start - 1) % self.mem.capacity)
+        x = self.mem.field(before, "x").contiguous()
+        _, _, hidden = self.nets.forward(x)
+        gain = float(self._filter.C @ self._filter.B)
+        return SimpleNamespace(x=x, hidden=hidden,
+                               du=-gain * score * win.continues[..., None])
 
     # --- checkpoints --------------------------------------------------------------------
 
