@@ -303,7 +303,8 @@ class BatchedACER(ConditionalDensity):
         """The parts of `ascent`'s push on g at each window start (B, n, out), each ÷ n:
         `score` (D times the score), `pathwise` and the bound `penalty` (None where there
         is none); with the starts' inputs `x0`, hidden units and the critic's `weight` D/n,
-        as `nets.direction` takes them."""
+        as `nets.direction` takes them; and under score=history `before`, the push on g at
+        the step before each start (`_history_push`; else None)."""
         steps = self.mem.gather(win.start)
         x0, action0 = self.mem.field(steps, "x").contiguous(), self.mem.field(steps, "action")
         start = None if conditioned is None else conditioned.start
