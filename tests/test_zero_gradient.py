@@ -34,16 +34,22 @@ def level_and_slope(agent, extra: int) -> np.ndarray:
     return np.stack([g.mean(axis=0), s @ g / (s @ s)])
 
 
+def constant_task(kind: str, seeds: int, density: str, actor_lr: float, noise: dict):
+    """(setup, noise process, the agent's view of it, agent generators) of the constant task
+    with its critic frozen (critic step 0), the same for both learners."""
+    setup = Setup(dt=0.1, gamma=0.9, lam=0.5, sigma=0.5, M=noise.get("M", 1),
+                  actor_lr=actor_lr, critic_lr=0.0)
+    process = make_noise(kind, 0.5, (seeds, 1), [np.random.default_rng(k) for k in range(seeds)],
+                         **noise)
+    view = NoiseConditioning(process) if density == "conditional" else Unconditioned()
+    return setup, process, view, [np.random.default_rng(1000 + k) for k in range(seeds)]
+
+
 def drift(kind: str, steps: int, seeds: int = 10, epsilon: float = 0.1,
           density: str = "marginal", memory: int = 5000, **noise) -> np.ndarray:
     """(2, seeds): change of each seed's policy mean (level, slope) over `steps` steps of
     the constant task."""
-    setup = Setup(dt=0.1, gamma=0.9, lam=0.5, sigma=0.5, M=noise.get("M", 1),
-                  actor_lr=1e-3, critic_lr=0.0)
-    process = make_noise(kind, 0.5, (seeds, 1), [np.random.default_rng(k) for k in range(seeds)],
-                         **noise)
-    view = NoiseConditioning(process) if density == "conditional" else Unconditioned()
-    rngs = [np.random.default_rng(1000 + k) for k in range(seeds)]
+    setup, process, view, rngs = constant_task(kind, seeds, density, 1e-3, noise)
     agent = BatchedACER(1 + view.extra_inputs, 1, setup, rngs, hidden=8, memory=memory,
                         batch_windows=32, learning_starts=100, window=10,
                         **view.agent_options())
@@ -113,12 +119,7 @@ def drift_actor_critic(kind: str, steps: int, seeds: int = 10, epsilon: float = 
                        density: str = "marginal", score: str = "state", **noise) -> np.ndarray:
     """`drift` for the classic actor-critic: (2, seeds), each seed's change of its policy
     mean (level, slope) over `steps` steps of the constant task, its critic V ≡ 0 frozen."""
-    setup = Setup(dt=0.1, gamma=0.9, lam=0.5, sigma=0.5, M=noise.get("M", 1),
-                  actor_lr=1e-2, critic_lr=0.0)
-    process = make_noise(kind, 0.5, (seeds, 1), [np.random.default_rng(k) for k in range(seeds)],
-                         **noise)
-    view = NoiseConditioning(process) if density == "conditional" else Unconditioned()
-    rngs = [np.random.default_rng(1000 + k) for k in range(seeds)]
+    setup, process, view, rngs = constant_task(kind, seeds, density, 1e-2, noise)
     agent = BatchedActorCritic(1 + view.extra_inputs, 1, setup, rngs, hidden=8, score=score,
                                **view.agent_options())
     agent.nets.layout.views(agent.nets.params)[4][...] = 0.0  # w2c: V ≡ 0, every d is ε

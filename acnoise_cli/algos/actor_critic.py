@@ -75,6 +75,7 @@ class BatchedActorCritic:
         self._z_grad = np.zeros((self.n_agents, self._filter.size if self._history else 0,
                                  action_dim, len(self._moving)))
         self._extra = np.zeros((self.n_agents, layout.size if self._history else 0))
+        self._history_constants = self._build_history_constants()
         # Beyond the actuator range every action clips to the same force, the log-density
         # gradient carries no signal, and the actor can drift there for good (seen: agents
         # that push off the track every episode). Two remedies: squash_mean, g = b·tanh(z/b)
@@ -149,6 +150,9 @@ class BatchedActorCritic:
         """(Z (B, S, out, R), source, coef, B, C (S,), the R moving actor weights' indices):
         history_score_row's state and fixed inputs, for this class and `fused_loop`. S = 0
         unless score=history under the conditional density."""
+        return self._history_constants
+
+    def _build_history_constants(self) -> tuple[np.ndarray, ...]:
         if not self._history:
             empty = np.zeros(0)
             return (self._z_grad, np.zeros(0, np.int64), empty, empty, empty, self._moving)
