@@ -46,12 +46,13 @@ def constant_task(kind: str, seeds: int, density: str, actor_lr: float, noise: d
 
 
 def drift(kind: str, steps: int, seeds: int = 10, epsilon: float = 0.1,
-          density: str = "marginal", memory: int = 5000, **noise) -> np.ndarray:
+          density: str = "marginal", memory: int = 5000, score: str = "state",
+          **noise) -> np.ndarray:
     """(2, seeds): change of each seed's policy mean (level, slope) over `steps` steps of
     the constant task."""
     setup, process, view, rngs = constant_task(kind, seeds, density, 1e-3, noise)
     agent = BatchedACER(1 + view.extra_inputs, 1, setup, rngs, hidden=8, memory=memory,
-                        batch_windows=32, learning_starts=100, window=10,
+                        batch_windows=32, learning_starts=100, window=10, score=score,
                         **view.agent_options())
     agent.nets.named()["w2c"].zero_()  # V ≡ 0 and, at critic step 0, frozen: every d is ε
     return mean_change(agent, view, process, steps, epsilon)
@@ -105,6 +106,15 @@ def test_under_the_conditional_density_the_policy_mean_does_not_drift(noise):
     mean wanders by ~±2 under white noise too (docs/results.md), which no density removes,
     so a CI there says little either way."""
     for change in drift(steps=1500, epsilon=0.1, density="conditional", **NOISES[noise]):
+        low, high = t_interval(change)
+        assert low < 0 < high
+
+
+def test_acers_history_score_under_ar1_noise_does_not_drift():
+    """score=history moves g(s_{i−1}) through the window start's re-estimated state; with
+    V ≡ 0 that push is the only change from the state score, so it must add no drift."""
+    for change in drift(steps=1500, epsilon=0.1, density="conditional", score="history",
+                        **NOISES["AR(1)"]):
         low, high = t_interval(change)
         assert low < 0 < high
 
