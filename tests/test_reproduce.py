@@ -230,17 +230,24 @@ def test_a_worker_sends_its_start_and_reused_episodes_apart_from_trained_ones():
     assert all(m[2] != m[2] for m in (messages[0], messages[2]))  # NaN
 
 
-def test_summary_names_each_arms_learner_where_the_arms_differ(tmp_path):
+def test_summary_names_the_noisy_arms_learner_and_each_arms_where_they_differ(tmp_path):
     from acnoise_cli.analysis.fig3 import panel_learners
 
-    def store(name, density):
+    def store(name, density, kind="moving_average", score="state"):
         (tmp_path / name / "seed0").mkdir(parents=True)
         (tmp_path / name / "seed0" / "config.yaml").write_text(
-            f"algo:\n  name: acer\n  density: {density}\n  pathwise: true\n")
+            f"policy:\n  kind: {kind}\nalgo:\n  name: acer\n  density: {density}\n"
+            f"  pathwise: true\n  score: {score}\n")
         return str(tmp_path / name)
 
-    # A white arm stored under the marginal density serves a conditional panel as it is.
-    white, auto = store("w", "marginal"), store("a", "conditional")
+    # A white arm, whatever density its run was stored under, serves every panel alike.
+    white = store("w", "conditional", kind="white", score="history")
+    auto, marginal = store("a", "conditional"), store("m", "marginal")
     assert panel_learners({"white": white, "autocorrelated": auto}) == \
-        "white acer, density marginal; autocorrelated acer, density conditional"
-    assert panel_learners({"white": white, "again": white}) == "acer, density marginal"
+        "acer, density conditional"
+    assert panel_learners({"white": white, "autocorrelated": marginal}) == \
+        "acer, density marginal"
+    assert panel_learners({"conditional": auto, "marginal": marginal}) == \
+        "conditional acer, density conditional; marginal acer, density marginal"
+    assert panel_learners({"white": white, "again": white}) == \
+        "acer, white noise (the same under every density)"

@@ -305,17 +305,35 @@ def learner_text(algo) -> str:
 
 
 def learner(store: dict | str) -> str:
-    """An arm's `learner_text`, from its stored config."""
-    configs = sorted(arm_path(store).glob("seed*/config.yaml"))
-    if not configs:
+    """An arm's `learner_text`, from its stored config; for a white arm, the learner alone
+    (white noise has no state, so every density gives its numbers: the stored density is
+    that of whichever run trained it first)."""
+    config = stored_config(store)
+    if config is None:
         return "unknown (no stored config)"
-    return learner_text(read_config(configs[0])["algo"])
+    if is_white(config):
+        return f"{config['algo']['name']}, white noise (the same under every density)"
+    return learner_text(config["algo"])
+
+
+def stored_config(store: dict | str) -> dict | None:
+    """The stored config of an arm's first seed (None if it has none)."""
+    configs = sorted(arm_path(store).glob("seed*/config.yaml"))
+    return read_config(configs[0]) if configs else None
+
+
+def is_white(config: dict) -> bool:
+    return (config.get("policy") or {}).get("kind") == "white"
 
 
 def panel_learners(stores: dict) -> str:
-    """The panel's learner, or each arm's where they differ (a white arm stored under
-    the marginal density serves a conditional panel: white noise has no state)."""
+    """The panel's learner: that of its noisy arms where they agree (a white arm, trained
+    under any density, serves every panel alike), else each arm's."""
     per_arm = {arm: learner(store) for arm, store in stores.items()}
+    noisy = {text for arm, text in per_arm.items()
+             if not is_white(stored_config(stores[arm]) or {})}
+    if len(noisy) == 1:
+        return noisy.pop()
     if len(set(per_arm.values())) == 1:
         return next(iter(per_arm.values()))
     return "; ".join(f"{arm} {text}" for arm, text in per_arm.items())
