@@ -13,11 +13,11 @@ or a MuJoCo task), at states its policy visits (fresh episodes, steps `--at`), i
 B moves the newest ζ of the MA(M) state by h = `--h` × its std, along a random unit
 direction in action space (drawn per seed and state; +1 with one action). `--units-only`
 prints instead the share of the critic's hidden units that are saturated there; it takes a
-run of any noise and density. `--pushes N` (an ACER run under the exact conditional form)
-compares instead, over N minibatches drawn from the run's memory, the actor's parameter
-directions from the score part and from the pathwise part alone: their norms, and their
-mean cosine between minibatches (about 0 for noise that averages out, near 1 for a push
-that repeats). Usage:
+run of any noise and density. `--pushes N` (an ACER run under the exact conditional form,
+any noise) compares instead, over N minibatches drawn from the run's memory, the actor's
+parameter directions from the score part and from the pathwise part alone: their norms,
+and their mean cosine between minibatches (about 0 for noise that averages out, near 1 for
+a push that repeats). Usage:
 
     python scripts/critic_slope_check.py RESULTS_DIR/runs/cartpole-autocorrelated-dt0.01-…
 """
@@ -158,7 +158,7 @@ def main() -> None:
     parser.add_argument("--pushes", type=int, default=0, metavar="N",
                         help="only the actor's score and pathwise directions, N minibatches")
     args = parser.parse_args()
-    trainer, task = load_trainer(args.run, slopes=not args.units_only)
+    trainer, task = load_trainer(args.run, slopes=not (args.units_only or args.pushes))
     if args.pushes:
         print_pushes(trainer, args.pushes)
         return
