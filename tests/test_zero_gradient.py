@@ -72,6 +72,13 @@ def mean_change(agent, view, process, steps: int, epsilon: float) -> np.ndarray:
     return level_and_slope(agent, view.extra_inputs) - before
 
 
+def assert_no_drift(changes: np.ndarray, label: str = "") -> None:
+    """Each row of changes (level, slope) has a 95 % t-interval that holds 0."""
+    for change in changes:
+        low, high = t_interval(change)
+        assert low < 0 < high, label
+
+
 def t_interval(x: np.ndarray) -> tuple[float, float]:
     """95 % CI of the mean of x (Student's t, n − 1 degrees of freedom)."""
     from scipy import stats
@@ -82,9 +89,7 @@ def t_interval(x: np.ndarray) -> tuple[float, float]:
 
 @pytest.mark.parametrize("epsilon", [0.1, -0.1])
 def test_under_white_noise_the_policy_mean_does_not_drift(epsilon):
-    for change in drift("white", 1500, epsilon=epsilon):  # level, then slope
-        low, high = t_interval(change)
-        assert low < 0 < high
+    assert_no_drift(drift("white", 1500, epsilon=epsilon))  # level, then slope
 
 
 @pytest.mark.parametrize("epsilon", [0.1, -0.1])
@@ -105,18 +110,14 @@ def test_under_the_conditional_density_the_policy_mean_does_not_drift(noise):
     """At ε = +0.1, where white noise's drift is tight (±0.1). At ε = −0.1 every seed's
     mean wanders by ~±2 under white noise too (docs/results.md), which no density removes,
     so a CI there says little either way."""
-    for change in drift(steps=1500, epsilon=0.1, density="conditional", **NOISES[noise]):
-        low, high = t_interval(change)
-        assert low < 0 < high
+    assert_no_drift(drift(steps=1500, epsilon=0.1, density="conditional", **NOISES[noise]))
 
 
 def test_acers_history_score_under_ar1_noise_does_not_drift():
     """score=history moves g(s_{i−1}) through the window start's re-estimated state; with
     V ≡ 0 that push is the only change from the state score, so it must add no drift."""
-    for change in drift(steps=1500, epsilon=0.1, density="conditional", score="history",
-                        **NOISES["AR(1)"]):
-        low, high = t_interval(change)
-        assert low < 0 < high
+    assert_no_drift(drift(steps=1500, epsilon=0.1, density="conditional", score="history",
+                          **NOISES["AR(1)"]))
 
 
 @pytest.mark.parametrize("noise", ["MA(10)", "AR(1)"])
@@ -145,7 +146,5 @@ def test_the_actor_critics_mean_drifts_under_the_marginal_density_only(noise):
     low, high = t_interval(drift_actor_critic(steps=1500, **NOISES[noise])[1])
     assert low > 0 or high < 0
     for score in ("state", "history"):
-        for change in drift_actor_critic(steps=1500, density="conditional", score=score,
-                                         **NOISES[noise]):
-            low, high = t_interval(change)
-            assert low < 0 < high, score
+        assert_no_drift(drift_actor_critic(steps=1500, density="conditional", score=score,
+                                           **NOISES[noise]), score)

@@ -121,6 +121,8 @@ class BatchedACER(ConditionalDensity):
                 "score=history: ACER has it for ar1 and ou noise; under a moving average each "
                 "window would need ∂g/∂θ back to its episode's start (docs/conditional.md)")
         self._with_pathwise = pathwise and not self._history
+        # ∂ζ_i/∂g(s_{i−1}) where a window does not start its episode (score=history)
+        self._history_gain = float(self._filter.C @ self._filter.B) if self._history else 0.0
         self._state_inputs = slice(obs_dim - critic_only_inputs, obs_dim)
         self.mem = ReplayMemory(self.n_agents, memory, obs_dim, action_dim, self.device,
                                 keep_means=self._filter is not None)
@@ -334,9 +336,8 @@ class BatchedACER(ConditionalDensity):
         before = self.mem.gather((win.start - 1) % self.mem.capacity)
         x = self.mem.field(before, "x").contiguous()
         _, _, hidden = self.nets.forward(x)
-        gain = float(self._filter.C @ self._filter.B)
         return SimpleNamespace(x=x, hidden=hidden,
-                               du=-gain * score * win.continues[..., None])
+                               du=-self._history_gain * score * win.continues[..., None])
 
     # --- checkpoints --------------------------------------------------------------------
 

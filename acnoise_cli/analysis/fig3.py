@@ -305,10 +305,14 @@ def learner_text(algo) -> str:
 
 
 def learner(store: dict | str) -> str:
-    """An arm's `learner_text`, from its stored config; for a white arm, the learner alone
-    (white noise has no state, so every density gives its numbers: the stored density is
-    that of whichever run trained it first)."""
-    config = stored_config(store)
+    """An arm's `learner_text`, from its stored config."""
+    return config_learner(stored_config(store))
+
+
+def config_learner(config: dict | None) -> str:
+    """`learner_text` of a stored config; for a white arm, the learner alone (white noise
+    has no state, so every density gives its numbers: the stored density is that of
+    whichever run trained it first)."""
     if config is None:
         return "unknown (no stored config)"
     if is_white(config):
@@ -322,16 +326,16 @@ def stored_config(store: dict | str) -> dict | None:
     return read_config(configs[0]) if configs else None
 
 
-def is_white(config: dict) -> bool:
-    return (config.get("policy") or {}).get("kind") == "white"
+def is_white(config: dict | None) -> bool:
+    return ((config or {}).get("policy") or {}).get("kind") == "white"
 
 
 def panel_learners(stores: dict) -> str:
     """The panel's learner: that of its noisy arms where they agree (a white arm, trained
     under any density, serves every panel alike), else each arm's."""
-    per_arm = {arm: learner(store) for arm, store in stores.items()}
-    noisy = {text for arm, text in per_arm.items()
-             if not is_white(stored_config(stores[arm]) or {})}
+    configs = {arm: stored_config(store) for arm, store in stores.items()}
+    per_arm = {arm: config_learner(config) for arm, config in configs.items()}
+    noisy = {per_arm[arm] for arm, config in configs.items() if not is_white(config)}
     if len(noisy) == 1:
         return noisy.pop()
     if len(set(per_arm.values())) == 1:
