@@ -457,4 +457,16 @@ def test_acer_trains_under_the_history_score(policy):
     out = trained("acer", "conditional", [*policy, "algo.score=history"])
     assert out.status == ["finished", "finished"]
     assert all(len(r) == 3 and np.isfinite(r).all() for r in out.returns)
-    assert out.returns != trained("acer", "conditional", policy).returns
+    assert out.returns != trained("acer", "conditional", [*policy, "algo.score=state"]).returns
+    assert out.returns == trained("acer", "conditional", policy).returns  # auto: history here
+
+
+@pytest.mark.parametrize(("kind", "params"), NOISES)
+def test_a_kinds_flag_for_acers_history_score_matches_its_law_of_motion(kind, params):
+    """state_is_last_noise, which config.algo_defaults reads to resolve ACER's score=auto,
+    says what ACER's own check finds in the filter: A = B Cᵀ (one step back recovers the
+    state), true for AR(1) and OU, false for a moving average."""
+    noise = process(kind, params)
+    f = noise.state_filter()
+    assert noise.state_is_last_noise == bool(np.allclose(f.A, np.outer(f.B, f.C)))
+    assert noise.state_is_last_noise == (kind in ("ar1", "ou"))

@@ -101,6 +101,9 @@ def test_reproduce_list_names_each_panels_learner_under_the_overrides(cli):
     assert code == 0 and "(acer, density conditional, no pathwise term)" in out
     code, out, _ = cli("reproduce", "--list", "algo.density=conditional", "algo.score=history")
     assert code == 0 and "(actor_critic, density conditional, history score)" in out
+    code, out, _ = cli("reproduce", "--list", "algo.density=conditional", "policy=ar1")
+    assert code == 0 and "(acer, density conditional, history score)" in out  # ACER's auto
+    assert "(actor_critic, density conditional)" in out
     code, out, _ = cli("reproduce", "--list", "algo.truncation=3")
     assert code == 0 and \
         "fig3b: not under these overrides: unknown setting 'algo.truncation'" in out

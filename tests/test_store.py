@@ -402,6 +402,28 @@ def test_the_history_score_is_its_own_run_only_where_there_is_a_noise_state():
         assert name(*setting, "algo.score=history", "algo.pathwise=false") == history
 
 
+def test_acers_default_score_names_the_run_it_stands_for():
+    """ACER's algo.score=auto is the history score under the conditional density where ACER
+    has it (AR(1), OU) and the state score elsewhere: its runs take the names of those, so
+    earlier runs under either are reused, and the saved config says which it was."""
+    from acnoise_cli.config.compose import compose_config
+    from acnoise_cli.config.specs import resolve
+
+    def run(*overrides):
+        cfg = compose_config(["algo=acer", "dt=0.1", *overrides])
+        return cfg.algo.score, resolve(cfg).store.path.name
+
+    for policy, meant in (("policy=ar1", "history"), ("policy=ou", "history"),
+                          ("policy=autocorrelated", "state"), ("policy=white", "state")):
+        conditional = (policy, "algo.density=conditional")
+        assert run(*conditional) == run(*conditional, f"algo.score={meant}"), policy
+        assert run(*conditional)[0] == meant
+        assert run(policy) == run(policy, "algo.score=state")  # marginal: no score to take
+    cfg = compose_config(["algo=acer", "policy=ar1", "algo.density=conditional"])
+    assert "score: history" in next(iter(resolve(cfg).store.config_yaml.values()))
+    assert compose_config(["algo=actor_critic", "policy=ar1"]).algo.score == "state"
+
+
 def test_the_git_state_is_read_once_per_process(monkeypatch):
     """A run's meta names the commit its process loaded: a commit made during a long
     reproduce does not relabel the arms that start after it."""

@@ -11,6 +11,7 @@ from hydra.errors import HydraException, OverrideParseException
 from omegaconf import DictConfig
 from omegaconf.errors import OmegaConfBaseException
 
+from acnoise_cli.config.algo_defaults import with_concrete_score
 from acnoise_cli.core.errors import UserError
 
 GROUPS = ("task", "policy", "algo", "experiment", "profile")
@@ -47,13 +48,14 @@ def compose_config(overrides: list[str] | None = None, config_name: str = "confi
     """Compose conf/<config_name>.yaml with Hydra overrides; bad ones raise UserError.
 
     `arm=NAME` is only recorded (cfg.arm), not applied: `experiments.panels.arm_config` or
-    `arm_overrides` turn it into the arm's own settings."""
+    `arm_overrides` turn it into the arm's own settings. ACER's algo.score=auto comes back
+    as what it means for this run (config.algo_defaults)."""
     overrides = list(overrides or [])
     try:
         if GlobalHydra.instance().is_initialized():  # inside a Hydra job: same conf/ loaded
-            return compose(config_name=config_name, overrides=overrides)
+            return with_concrete_score(compose(config_name=config_name, overrides=overrides))
         with initialize_config_dir(str(conf_dir()), version_base="1.3", job_name="acnoise"):
-            return compose(config_name=config_name, overrides=overrides)
+            return with_concrete_score(compose(config_name=config_name, overrides=overrides))
     except OverrideParseException as err:
         raise UserError(f"cannot parse overrides {overrides}: {str(err).splitlines()[0]}") from None
     except (HydraException, OmegaConfBaseException) as err:

@@ -156,6 +156,9 @@ class NoiseProcess(ABC):
     # a fresh draw independent of everything before; an agent may condition on the state
     # (the trainer, with algo.density=conditional). Processes without one keep these defaults.
     has_state = False
+    # True where the state is the last step's noise alone (A = B Cᵀ in `state_filter`): one
+    # step back recovers it under any policy means, which ACER's history score needs.
+    state_is_last_noise = False
 
     @property
     def state_size(self) -> int:

@@ -105,6 +105,7 @@ class AR1Noise(NoiseProcess):
     kind = "ar1"
     parameters = ("alpha",)
     has_state = True
+    state_is_last_noise = True
 
     def __init__(self, sigma: float, alpha: float, shape: tuple[int, int], rng: RngLike):
         number("alpha", alpha, minimum=0, strict=False, below=1)
