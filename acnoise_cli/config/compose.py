@@ -53,10 +53,12 @@ def compose_config(overrides: list[str] | None = None, config_name: str = "confi
     overrides = list(overrides or [])
     try:
         if GlobalHydra.instance().is_initialized():  # inside a Hydra job: same conf/ loaded
-            return with_concrete_score(compose(config_name=config_name, overrides=overrides))
-        with initialize_config_dir(str(conf_dir()), version_base="1.3", job_name="acnoise"):
-            return with_concrete_score(compose(config_name=config_name, overrides=overrides))
+            cfg = compose(config_name=config_name, overrides=overrides)
+        else:
+            with initialize_config_dir(str(conf_dir()), version_base="1.3", job_name="acnoise"):
+                cfg = compose(config_name=config_name, overrides=overrides)
     except OverrideParseException as err:
         raise UserError(f"cannot parse overrides {overrides}: {str(err).splitlines()[0]}") from None
     except (HydraException, OmegaConfBaseException) as err:
         raise UserError(_explain_compose_error(err, overrides)) from None
+    return with_concrete_score(cfg)

@@ -8,6 +8,7 @@ from collections.abc import Callable
 import hydra
 from omegaconf import DictConfig
 
+from acnoise_cli.config.algo_defaults import with_concrete_score
 from acnoise_cli.config.compose import compose_config, conf_dir
 from acnoise_cli.core.errors import UserError
 
@@ -30,7 +31,7 @@ def run_under_hydra(task: Callable[[DictConfig], None], args: list[str], prog: s
     @hydra.main(config_path=str(conf_dir()), config_name="config", version_base="1.3")
     def _job(cfg: DictConfig) -> None:
         try:
-            task(cfg)
+            task(with_concrete_score(cfg))  # as compose_config returns its configs
         except UserError as err:  # Hydra would print a traceback hint and exit 1
             errors.append(err)
 

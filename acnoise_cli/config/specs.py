@@ -10,7 +10,6 @@ from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
-from acnoise_cli.config.algo_defaults import with_concrete_score
 from acnoise_cli.config.effective import (
     budget_episodes,
     effective_setup,
@@ -96,7 +95,6 @@ def _config_texts(cfg: DictConfig, eff: Effective, budget: BudgetSpec) -> dict[i
 
 def resolve(cfg: DictConfig) -> RunSpec:
     """The run `cfg` describes, as specs; bad values raise UserError (nothing is built)."""
-    cfg = with_concrete_score(cfg)  # a Hydra job's cfg comes from Hydra, not compose_config
     eff = effective_setup(cfg)
     budget = budget_spec(cfg)
     root = Path(cfg.results_dir)
