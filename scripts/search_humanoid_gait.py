@@ -67,25 +67,28 @@ def gait_from(x: np.ndarray) -> dict:
             "phase": ph.tolist()}
 
 
-def walk(gait: dict, starts: int, seed: int, sigma: float = 0.0
-         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def walk(gait: dict, starts: int, seed: int, sigma: float = 0.0, robot: str = "humanoid",
+         drift: bool = False) -> tuple[np.ndarray, ...]:
     """(forward displacement [m], fell, share of the episode up) per start, open-loop, with
-    optional white set-point noise."""
+    optional white set-point noise; with `drift`, also the sideways displacement [m] at the
+    end."""
     rngs = [np.random.default_rng([seed, k]) for k in range(starts)]
     noise = np.random.default_rng([seed, 99])
-    env = ServoWalkerBatch("humanoid", DT, rngs, DURATION, reward_factor=1.0, gait=gait)
+    env = ServoWalkerBatch(robot, DT, rngs, DURATION, reward_factor=1.0, gait=gait)
     env.reset()
     x0 = np.array([d.qpos[0] for d in env.datas])
+    y0 = np.array([d.qpos[1] for d in env.datas])
     x, alive, up = x0.copy(), np.ones(starts, bool), np.zeros(starts)
     for _ in range(env.max_steps):
-        _, _, term, _ = env.step(sigma * noise.standard_normal((starts, N_SERVOS)))
+        _, _, term, _ = env.step(sigma * noise.standard_normal((starts, env.action_dim)))
         now = np.array([d.qpos[0] for d in env.datas])
         x = np.where(alive, now, x)
         alive &= ~term
         up += alive
         if not alive.any():
             break
-    return x - x0, ~alive, up / env.max_steps
+    sideways = np.array([d.qpos[1] for d in env.datas]) - y0
+    return (x - x0, ~alive, up / env.max_steps) + ((sideways,) if drift else ())
 
 
 def objective(x: np.ndarray, starts: int, seed: int) -> float:

@@ -63,7 +63,7 @@ def test_paper_tables_for_the_other_tasks():
     assert (cheetah.setup.actor_lr, cheetah.setup.critic_lr) == (1e-4, 1e-3)
     # The paper's Bioloid σ 10 and 7 (M 3), ÷ 200 onto set-point radians; γ .99, λ .9, δ .03.
     # fig3c_gait: the same arms on the walker with its reference gait.
-    for panel, extra in (("fig3c", ["task=humanoid"]), ("fig3c", ["task=walker"]),
+    for panel, extra in (("fig3c", []), ("fig3c", ["task=humanoid"]), ("fig3c", ["task=walker"]),
                          ("fig3c_gait", [])):
         white, auto = (effective_setup(compose_config(arm_overrides(panel, arm, extra)))
                        for arm in ("white", "autocorrelated"))
@@ -71,6 +71,7 @@ def test_paper_tables_for_the_other_tasks():
         assert (auto.setup.dt, auto.setup.sigma, auto.setup.M) == (0.03, 0.035, 3)
         assert (white.setup.gamma, white.setup.lam) == (0.99, 0.9)
     assert compose_config(["experiment=fig3c_gait"]).task.env.gait.period == 1.542
+    assert compose_config(["experiment=fig3c"]).task.env.gait.period == 0.6  # the Bioloid's
 
 
 def test_other_noise_kinds_match_the_reference_power():
@@ -87,7 +88,7 @@ def test_seeds_and_budget():
 
 
 @pytest.mark.parametrize("overrides,needle", [
-    (["task=nope"], "task=nope is unknown; valid task values: cartpole"),
+    (["task=nope"], "task=nope is unknown; valid task values: bioloid, bioloid_gait, cartpole"),
     (["policy=brown"], "policy=brown is unknown"),
     (["dt=0"], "dt=0 is invalid"),
     (["dt=-0.01"], "dt=-0.01 is invalid"),

@@ -1,4 +1,8 @@
-"""Position-servo walkers (task=walker, walker_gait, humanoid): servos, gait, δ, resume."""
+"""Position-servo walkers (task=walker, walker_gait, humanoid, bioloid, bioloid_gait): servos,
+gait, δ, resume."""
+
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -81,7 +85,8 @@ def test_rewards_scale_with_dt_and_falling_ends_the_episode():
 def test_bad_dt_and_robot_are_clear_errors():
     with pytest.raises(ValueError, match="nearest valid: dt=0.0275 or dt=0.03"):
         _walker(0.029)
-    with pytest.raises(ValueError, match="robot='biped' is unknown; valid: walker, humanoid"):
+    with pytest.raises(ValueError,
+                       match="robot='biped' is unknown; valid: walker, humanoid, bioloid"):
         ServoWalkerBatch("biped", 0.03, [np.random.default_rng(0)], 1.2, 1.0)
 
 
@@ -170,15 +175,65 @@ def test_the_humanoid_stands_with_a_zero_action():
     assert trunc.all()
 
 
-@pytest.mark.parametrize("task, inputs", [("walker", 18), ("humanoid", 52)])
-def test_walker_and_humanoid_have_no_gait(task, inputs):
+def test_the_bioloid_is_eighteen_ax12_servos_and_stands_with_a_zero_action():
+    # 1.71 kg in all (assets/bioloid.xml); every servo's torque limit is the AX-12A's 1.5 N·m.
+    # Held in its crouch, the torso stays within 5 mm of its reset height and upright for the
+    # 12 s (measured over 5 seeds: it sinks 0.6 mm).
+    env = ServoWalkerBatch("bioloid", 0.03, [np.random.default_rng(k) for k in range(3)],
+                           duration=12.0, reward_factor=1.0)
+    assert env.model.nu == 18 and env.model.body_mass.sum() == pytest.approx(1.71)
+    np.testing.assert_array_equal(env.force_limit, 1.5)
+    obs = env.reset()
+    start = obs[:, 0].copy()
+    np.testing.assert_allclose(start, 0.271, atol=0.002)
+    for _ in range(env.max_steps):
+        obs, _, term, trunc = env.step(np.zeros((3, 18)))
+        assert not term.any()
+        np.testing.assert_allclose(obs[:, 0], start, atol=0.005)
+        assert (obs[:, 3] > np.cos(0.1)).all()
+    assert trunc.all()
+
+
+def _bioloid_gait_script():
+    """scripts/bioloid_gait.py, imported (it imports its neighbour search_humanoid_gait)."""
+    sys.path.insert(0, str(Path(__file__).parents[1] / "scripts"))
+    try:
+        import bioloid_gait
+    finally:
+        sys.path.pop(0)
+    return bioloid_gait
+
+
+def test_the_bioloid_gait_is_the_scripts_four_numbers():
+    script = _bioloid_gait_script()
+    committed = OmegaConf.to_container(compose_config(["task=bioloid_gait"]).task.env.gait)
+    assert committed == script.gait_config(**script.CHOSEN)
+
+
+def test_the_bioloid_gait_played_open_loop_walks_forward():
+    # The primitive alone from 3 starts, 12 s: no fall, forward at over 0.03 m/s (measured
+    # by the script over 10 other starts: 0.055 m/s, none falling).
+    cfg = compose_config(["task=bioloid_gait"])
+    assert cfg.task.name == "bioloid" and len(cfg.task.obs_scale) == 48
+    env = make_batch_env(task_spec(cfg.task), effective_setup(cfg).setup,
+                         [np.random.default_rng(k) for k in range(3)])
+    env.reset()
+    for _ in range(env.max_steps):
+        _, _, term, _ = env.step(np.zeros((3, 18)))
+        assert not term.any()
+    speed = np.array([env.distance(k) for k in range(3)]) / 12.0
+    assert (speed > 0.03).all(), speed
+
+
+@pytest.mark.parametrize("task, inputs", [("walker", 18), ("humanoid", 52), ("bioloid", 46)])
+def test_walker_humanoid_and_bioloid_have_no_gait(task, inputs):
     cfg = compose_config([f"task={task}"])
     env = make_batch_env(task_spec(cfg.task), effective_setup(cfg).setup,
                          [np.random.default_rng(0)])
     assert env.gait is None and env.obs_dim == len(cfg.task.obs_scale) == inputs
 
 
-@pytest.mark.parametrize("task", ["walker", "walker_gait", "humanoid"])
+@pytest.mark.parametrize("task", ["walker", "walker_gait", "humanoid", "bioloid_gait"])
 def test_train_smoke_and_seed_independence(task):
     cfg = compose_config([f"task={task}", "algo=acer", "policy=autocorrelated", "policy.M=3",
                           "task.env.duration=0.6"])
@@ -189,7 +244,7 @@ def test_train_smoke_and_seed_independence(task):
     assert batch.returns[1] == alone.returns[0] and len(batch.returns[0]) == 2
 
 
-@pytest.mark.parametrize("task", ["walker", "walker_gait"])
+@pytest.mark.parametrize("task", ["walker", "walker_gait", "bioloid_gait"])
 def test_resume_from_a_checkpoint_is_bit_identical(assert_resume_is_bit_identical, task):
     # 25 steps of 20-step episodes: the checkpoint falls 5 steps into an episode, mid-gait.
     assert_resume_is_bit_identical([f"task={task}", "algo=acer", "policy=autocorrelated",

@@ -207,3 +207,27 @@ def test_gait_walker_still_walks_after_training_regression_guard(cli, tmp_path, 
     assert not evals["terminated"].any() and (evals["length"] == 400).all()
     speed = (evals["return"] / evals["length"] - bonus).groupby(evals["seed"]).mean()
     assert (speed > 0.5).all(), speed.tolist()
+
+
+@pytest.mark.timeout(7200)
+@pytest.mark.parametrize("arm", ["white", "autocorrelated"])
+def test_bioloid_learns_on_its_gait_on_the_quick_profile(cli, tmp_path, arm):
+    """Fig. 3c's arms (the Bioloid-sized humanoid on its reference gait, δ = 0.03), 200
+    episodes: both arms took 785 s side by side here (docs/results.md, 2026-12-21).
+
+    The actor starts after the critic's first 20k steps, about episode 150 while the robot
+    still falls under its noise in most episodes. This checks that learning starts: the
+    return's gain, the last 10 % of each seed's episodes minus its first 10 %, has a 95 % CI
+    above 0. Measured (`reproduce fig3c`, same seeds): white +4.9 [+1.8, +7.7],
+    autocorrelated +5.6 [+1.4, +10.1].
+    """
+    from acnoise_cli.analysis.aggregate import tenth_gain
+    from acnoise_cli.experiments.panels import arm_overrides
+
+    code, _, err = cli("train", *arm_overrides("fig3c", arm, []), "profile=quick",
+                       f"results_dir={tmp_path}")
+    assert code == 0, err
+    frame = load(tmp_path)
+    assert (frame["status"] == "finished").all() and frame["seed"].nunique() == 10
+    gain = tenth_gain(frame, np.random.default_rng(0))
+    assert gain["gain_low"] > 0, gain

@@ -79,6 +79,7 @@ TASKS: dict[str, BatchFactory] = {
     "half_cheetah": _half_cheetah,
     "walker": _servo_walker,
     "humanoid": _servo_walker,
+    "bioloid": _servo_walker,
     "dmc_cartpole_swingup": _dm_control("cartpole", "swingup"),
     "dmc_cheetah_run": _dm_control("cheetah", "run"),
     "gym": _any_gym,

@@ -6,6 +6,7 @@ episodes:
   cartpole: 12000
   half_cheetah: 3000
   humanoid: 3000
+  bioloid: 3000
   walker: 3000
   dmc_cartpole_swingup: 3000
   dmc_cheetah_run: 3000

@@ -10,6 +10,7 @@ episodes:
   cartpole: 2500
   half_cheetah: 10
   humanoid: 20
+  bioloid: 200
   walker: 200
   dmc_cartpole_swingup: 100
   dmc_cheetah_run: 100

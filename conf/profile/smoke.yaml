@@ -4,6 +4,7 @@ episodes:
   cartpole: 3
   half_cheetah: 1
   humanoid: 2
+  bioloid: 2
   walker: 2
   dmc_cartpole_swingup: 2
   dmc_cheetah_run: 2

@@ -14,9 +14,11 @@ integrated with `implicitfast`, which keeps stiff servos stable at the model's t
 The set-point is clipped to the joint's range. The action a_j is the offset from the
 standing pose q0 in units of ACTION_SCALE = 1 rad, with the policy mean kept in [−1, 1].
 
-Models (both ship with dm_control, so nothing is downloaded; MuJoCo Menagerie is not used):
+Models (nothing is downloaded; MuJoCo Menagerie is not used):
 - `walker`: dm_control's planar walker (6 servos, 28.5 kg, timestep 2.5 ms).
 - `humanoid`: dm_control's humanoid (21 servos, 40.8 kg, timestep 5 ms).
+- `bioloid`: a Bioloid-sized humanoid of this package's own (`assets/bioloid.xml`: 18 servos
+  with the AX-12A's 1.5 N·m, 1.71 kg, flat feet, timestep 2.5 ms; docs/tasks.md).
 
 Reward per step: `alive_bonus` + the torso subtree's forward velocity [m/s] − SPIN_COST ·
 (yaw rate)² [rad²/s²] (the paper's "without spinning about the vertical axis"; the planar
@@ -30,7 +32,8 @@ its forward speed. Held in its standing pose (zero action), either robot stands 
 
 Standing pose q0 (`standing_qpos`). The walker's is dm_control's `qpos0`. The humanoid's
 is the drawn pose leaned back HUMANOID_LEAN at the ankles, soles level, lowered onto the
-floor; why, and how it was found: docs/tasks.md.
+floor; the Bioloid's is its crouch (BIOLOID_CROUCH), lowered likewise; why, and how they
+were found: docs/tasks.md.
 
 Reference gait (`gait`, optional; as in the paper's ref. [5], the policy's output is added
 to a periodic reference gait). With a gait the set-point becomes
@@ -51,18 +54,23 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from acnoise_cli.core.checks import number, require
 from acnoise_cli.envs.mujoco.gym import MujocoBatchEnv, frame_skip_for
 
+ASSETS = Path(__file__).parent / "assets"
 REFERENCE_DT = 0.03  # the paper's Bioloid control step
 ACTION_SCALE = 1.0  # rad of set-point offset per unit of action
 SATURATION_ERROR = 0.1  # rad: a servo this far from its set-point delivers its full torque
 SPIN_COST = 0.1
 INIT_NOISE = 0.01  # half-width of the uniform perturbation of the standing pose (rad, rad/s)
 HUMANOID_LEAN = 0.027  # rad: the humanoid's standing pose leans back this much (docs/tasks.md)
+# The Bioloid's standing crouch, feet flat and torso upright (hip −θ, knee 2θ, ankle −θ), as
+# the kit stands: knees bent leave the gait room to lift a foot and lower the hips.
+BIOLOID_CROUCH = (("hip_y", -0.35), ("knee", 0.7), ("ankle_y", -0.35))
 
 
 @dataclass(frozen=True)
@@ -76,12 +84,18 @@ class Robot:
     # at these ankle joints, soles level, and is lowered onto the floor. Empty: qpos0 as is.
     lean: float = 0.0
     ankles: tuple[str, ...] = ()
+    # Free-root robots only: joint angles [rad] set before the robot is lowered onto the floor.
+    pose: tuple[tuple[str, float], ...] = ()
+    bundled: bool = False  # True: `xml` is in this package's assets/, not in dm_control
 
 
 ROBOTS = {
     "walker": Robot("walker.xml", fall_height=0.8, planar=True),
     "humanoid": Robot("humanoid.xml", fall_height=0.9, planar=False, lean=HUMANOID_LEAN,
                       ankles=("right_ankle_y", "left_ankle_y")),
+    "bioloid": Robot("bioloid.xml", fall_height=0.18, planar=False, bundled=True,
+                     pose=tuple((f"{side}_{joint}", angle) for side in ("right", "left")
+                                for joint, angle in BIOLOID_CROUCH)),
 }
 
 
@@ -133,17 +147,20 @@ def standing_qpos(model, robot: Robot) -> np.ndarray:
     import mujoco
 
     q = model.qpos0.copy()
-    if not robot.ankles:
+    if not (robot.ankles or robot.pose):
         return q
     d = mujoco.MjData(model)
-    half = -robot.lean / 2  # a rotation about the world y axis by −lean: the top moves back
-    q[3:7] = [np.cos(half), 0.0, np.sin(half), 0.0]
-    d.qpos[:] = q
-    mujoco.mj_kinematics(model, d)
-    for name in robot.ankles:  # the ankle's hinge is its foot's pitch axis
-        joint = model.joint(name)
-        foot = d.xmat[joint.bodyid[0]].reshape(3, 3)
-        q[model.jnt_qposadr[joint.id]] -= np.arctan2(-foot[2, 0], foot[2, 2])
+    if robot.ankles:
+        half = -robot.lean / 2  # a rotation about the world y axis by −lean: the top moves back
+        q[3:7] = [np.cos(half), 0.0, np.sin(half), 0.0]
+        d.qpos[:] = q
+        mujoco.mj_kinematics(model, d)
+        for name in robot.ankles:  # the ankle's hinge is its foot's pitch axis
+            joint = model.joint(name)
+            foot = d.xmat[joint.bodyid[0]].reshape(3, 3)
+            q[model.jnt_qposadr[joint.id]] -= np.arctan2(-foot[2, 0], foot[2, 2])
+    for name, angle in robot.pose:
+        q[model.jnt_qposadr[model.joint(name).id]] = angle
     d.qpos[:] = q
     mujoco.mj_kinematics(model, d)
     floor = model.geom("floor").id
@@ -156,9 +173,13 @@ def standing_qpos(model, robot: Robot) -> np.ndarray:
 def servo_model(robot: Robot):
     """The robot's MjModel with every motor replaced by a position servo (see module doc)."""
     import mujoco
-    from dm_control.suite import common
 
-    spec = mujoco.MjSpec.from_string(common.read_model(robot.xml), include=common.ASSETS)
+    if robot.bundled:
+        spec = mujoco.MjSpec.from_string((ASSETS / robot.xml).read_text())
+    else:
+        from dm_control.suite import common
+
+        spec = mujoco.MjSpec.from_string(common.read_model(robot.xml), include=common.ASSETS)
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     for act in spec.actuators:
         torque = float(act.gear[0])
