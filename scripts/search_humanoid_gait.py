@@ -1,4 +1,4 @@
-"""Find the humanoid's reference gait (task=humanoid_gait) by CMA-ES, offline, once.
+"""Search dm_control's servo humanoid for a reference gait by CMA-ES, offline (none walks).
 
 The gait is a sinusoid per servo, o + A sin(2π (t/T + φ)) (acnoise_cli/envs/servo.py). The
 search sees a mirror-symmetric gait of the legs only, 18 numbers: the period T; for the
@@ -12,8 +12,8 @@ Objective (maximised), averaged over `--starts` perturbed starts, played open-lo
 the env (zero action, no set-point noise) for 12 s: the torso's forward displacement [m]
 (until the fall, if it falls), plus the share of the 12 s it stayed up, minus FALL_COST for
 a fall. Without the last two, the search found a slow forward topple (0.06 m/s, every start
-falling). Seed, budget and result are printed; the result goes into
-conf/task/humanoid_gait.yaml by hand, rounded to 3 decimals.
+falling). Seed, budget and result are printed. No result walked (docs/results.md,
+2026-12-17), so no task takes one; scripts/bioloid_gait.py reuses `walk` for the Bioloid.
 
     pip install -e ".[search]"
     python scripts/search_humanoid_gait.py --seed 0 --generations 150 --starts 3 \\

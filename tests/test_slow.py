@@ -165,7 +165,10 @@ def test_walker_learns_to_stay_up_longer_on_the_quick_profile(cli, tmp_path):
     from acnoise_cli.experiments.panels import arm_overrides
     from acnoise_cli.train.trainer import BatchTrainer
 
-    overrides = arm_overrides("fig3c", arm, ["task=walker"])
+    # Fig. 3c's Adam steps as they were when this was measured, before the preset moved to
+    # the Bioloid's gait and took fig3c_gait's slower actor and its warm-up.
+    overrides = arm_overrides("fig3c", arm, ["task=walker", "algo.actor_lr=1e-5",
+                                             "algo.actor_warmup_steps=0"])
     code, _, err = cli("train", *overrides, "profile=quick", f"results_dir={tmp_path}")
     assert code == 0, err
     frame = load(tmp_path)

@@ -1,5 +1,7 @@
-# The budget `make reproduce` runs: all of Fig. 3 in about ten minutes on 2 cores (its
+# The budget `make reproduce` runs: all of Fig. 3 in about twenty minutes on 2 cores (its
 # measured time: docs/results.md), so the sizes are set by that time, never by a result.
+# Fig. 3c's Bioloid: its actor starts after the critic's first 20k steps, near episode 150
+# while the robot still falls, so 200 episodes is the least that shows the actor begin.
 # Cart-Pole: where the δ = 0.1 white arm swings up and balances and the δ = 0.01 arm (10×
 # the steps per episode) has begun to. The ACER tasks replay 256 windows per seed and step
 # (the authors' intensity), so they get few episodes: enough to run the whole chain and
