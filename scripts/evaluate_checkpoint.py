@@ -22,7 +22,7 @@ from acnoise_cli.config.specs import resolve
 from acnoise_cli.experiments.panels import arm_overrides
 from acnoise_cli.train.checkpoints import newest_good_checkpoint, resume
 from acnoise_cli.train.evaluation import evaluate, open_loop
-from acnoise_cli.train.jobs import _checkpoint_path
+from acnoise_cli.train.jobs import checkpoint_path
 from acnoise_cli.train.trainer import BatchTrainer
 
 
@@ -40,7 +40,7 @@ def evaluate_arm(panel: str, arm: str, episodes: int, results_dir: str, n_eval: 
     spec = resolve(compose_config([*arm_overrides(panel, arm, []), f"episodes={episodes}",
                                    f"results_dir={results_dir}"]))
     seeds = spec.seeds
-    loaded = newest_good_checkpoint(_checkpoint_path(spec.store.path, seeds), seeds)
+    loaded = newest_good_checkpoint(checkpoint_path(spec.store.path, seeds), seeds)
     if loaded is None:
         return f"{arm}: no checkpoint under {spec.store.path}"
     trainer = BatchTrainer(spec, seeds, episodes)

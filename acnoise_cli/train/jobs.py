@@ -99,7 +99,8 @@ def _chunks(seeds: list[int], size: int) -> list[list[int]]:
     return [seeds[i: i + size] for i in range(0, len(seeds), size)]
 
 
-def _checkpoint_path(base: Path, seeds: list[int]) -> Path:
+def checkpoint_path(base: Path, seeds: list[int]) -> Path:
+    """Where a batch of seeds keeps its checkpoint in its run directory `base`."""
     return base / f"checkpoint-seeds{seeds[0]}-{seeds[-1]}-n{len(seeds)}.npz"
 
 
@@ -116,7 +117,7 @@ def _train_chunk(job: RunSpec, base: Path, seeds: list[int], progress: ProgressF
         if progress is not None:
             progress(sum(len(r) for r in outcome.returns), float("nan"))
         return outcome
-    ckpt = _checkpoint_path(base, seeds)
+    ckpt = checkpoint_path(base, seeds)
     start_from = newest_good_checkpoint(ckpt, seeds)
     for run, seed in zip(runs, seeds, strict=True):
         if start_from is not None and run.meta_path.exists():
