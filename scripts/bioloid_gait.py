@@ -86,8 +86,8 @@ def main() -> None:
     keys, rows = list(GRID), []
     for values in itertools.product(*GRID.values()):
         params = dict(zip(keys, values, strict=True))
-        row = {**params, "no_noise": baseline(gait_config(**params), 0.0),
-               "sigma0.05": baseline(gait_config(**params), 0.05)}
+        gait = gait_config(**params)
+        row = {**params, "no_noise": baseline(gait, 0.0), "sigma0.05": baseline(gait, 0.05)}
         rows.append(row)
         print(json.dumps(row), flush=True)
     walks = [r for r in rows if r["no_noise"]["falls"] == 0

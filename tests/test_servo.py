@@ -129,18 +129,24 @@ def test_the_gait_set_point_and_phase_inputs_follow_the_formula():
     assert env._hi[1] == 0.0 and off[1] + amp[1] > 0
 
 
-def test_the_gait_played_open_loop_walks_forward():
-    cfg = compose_config(["task=walker_gait"])
-    assert cfg.task.name == "walker" and len(cfg.task.obs_scale) == 20
+def _gait_played_open_loop(task: str, steps: int | None = None):
+    """(config, forward speed [m/s] per start) of the task's gait alone, a zero correction,
+    from 3 starts for `steps` control steps (None: the whole episode); no start may fall."""
+    cfg = compose_config([f"task={task}"])
     env = make_batch_env(task_spec(cfg.task), effective_setup(cfg).setup,
                          [np.random.default_rng(k) for k in range(3)])
     env.reset()
-    x0 = np.array([d.xpos[env._torso, 0] for d in env.datas])
-    for _ in range(200):  # 6 s with a zero correction
-        _, _, term, _ = env.step(np.zeros((3, 6)))
+    steps = env.max_steps if steps is None else steps
+    for _ in range(steps):
+        _, _, term, _ = env.step(np.zeros((3, env.action_dim)))
         assert not term.any()
-    x = np.array([d.xpos[env._torso, 0] for d in env.datas])
-    assert ((x - x0) / 6.0 > 0.5).all()  # measured: ~0.77 m/s
+    return cfg, np.array([env.distance(k) for k in range(3)]) / (steps * env.dt)
+
+
+def test_the_gait_played_open_loop_walks_forward():
+    cfg, speed = _gait_played_open_loop("walker_gait", steps=200)  # 6 s
+    assert cfg.task.name == "walker" and len(cfg.task.obs_scale) == 20
+    assert (speed > 0.5).all()  # measured: ~0.77 m/s
 
 
 def test_bad_gaits_are_clear_errors():
@@ -213,15 +219,8 @@ def test_the_bioloid_gait_is_the_scripts_four_numbers():
 def test_the_bioloid_gait_played_open_loop_walks_forward():
     # The primitive alone from 3 starts, 12 s: no fall, forward at over 0.03 m/s (measured
     # by the script over 10 other starts: 0.055 m/s, none falling).
-    cfg = compose_config(["task=bioloid_gait"])
+    cfg, speed = _gait_played_open_loop("bioloid_gait")
     assert cfg.task.name == "bioloid" and len(cfg.task.obs_scale) == 48
-    env = make_batch_env(task_spec(cfg.task), effective_setup(cfg).setup,
-                         [np.random.default_rng(k) for k in range(3)])
-    env.reset()
-    for _ in range(env.max_steps):
-        _, _, term, _ = env.step(np.zeros((3, 18)))
-        assert not term.any()
-    speed = np.array([env.distance(k) for k in range(3)]) / 12.0
     assert (speed > 0.03).all(), speed
 
 
