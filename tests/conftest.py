@@ -58,7 +58,8 @@ def cli_process():
 @pytest.fixture
 def assert_resume_is_bit_identical(tmp_path):
     """(overrides, steps) -> checks that resuming a checkpoint taken after `steps` batch steps
-    continues exactly as the uninterrupted run: same episode returns, same final weights."""
+    continues exactly as the uninterrupted run: same episode returns and log rows, same final
+    weights."""
     import numpy as np
 
     from acnoise_cli.config.compose import compose_config
@@ -74,10 +75,12 @@ def assert_resume_is_bit_identical(tmp_path):
         snapshot.save(tmp_path / "ckpt.npz", whole.checkpointed(), {"seeds": [0, 1]})
         resumed = BatchTrainer(spec, [0, 1], episodes=3)
         snapshot.restore(resumed.checkpointed(), *snapshot.load(tmp_path / "ckpt.npz")[:2])
+        rows = {"whole": [], "resumed": []}  # every logged column, not only the returns
         while whole.running:
-            whole.step()
-            resumed.step()
+            whole.step(lambda k, row: rows["whole"].append((k, row)))
+            resumed.step(lambda k, row: rows["resumed"].append((k, row)))
         assert whole.loop.returns == resumed.loop.returns
+        assert rows["whole"] == rows["resumed"] and rows["whole"]
         np.testing.assert_array_equal(whole.agent.nets.flat(), resumed.agent.nets.flat())
 
     return check

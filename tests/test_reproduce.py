@@ -78,7 +78,9 @@ def test_reproduce_fig3_runs_every_panel(cli, tmp_path):
     assert "not run" not in text and "Humanoid walking" in text
     fig3c = text.split("## fig3c")[1]
     assert "Servo temperature (AX-12 model" in fig3c  # servo_health panels only
+    assert "Spin cost per episode" in fig3c  # the Bioloid spins; Half-Cheetah has no yaw
     assert "Servo temperature" not in text.split("## fig3c")[0]
+    assert "Spin cost" not in text.split("## fig3c")[0]
 
 
 def test_reproduce_list_and_bad_names(cli, tmp_path):

@@ -224,6 +224,55 @@ def test_the_bioloid_gait_played_open_loop_walks_forward():
     assert (speed > 0.03).all(), speed
 
 
+def test_an_episodes_return_splits_exactly_into_speed_spin_and_fall():
+    """return = Σ factor · (alive + subtree speed) − spin_cost + fall_penalty · fell, with
+    spin_cost = Σ factor · SPIN_COST · yaw rate², summed here independently of the env."""
+    from acnoise_cli.envs.mujoco.servo import SPIN_COST
+
+    dt, n = 0.015, 3  # reward factor 0.5
+    env = ServoWalkerBatch("bioloid", dt, [np.random.default_rng(k) for k in range(n)],
+                           duration=3.0, reward_factor=dt / 0.03, alive_bonus=0.2,
+                           fall_penalty=-50.0)
+    env.reset()
+    rng = np.random.default_rng(5)
+    ret, speed, spin, ended = np.zeros(n), np.zeros(n), np.zeros(n), []
+    while len(ended) < 4:  # noise large enough that most episodes fall
+        _, reward, term, trunc = env.step(rng.normal(0.0, 0.3, (n, 18)))
+        for k in range(n):
+            ret[k] += reward[k]
+            if not term[k]:
+                d = env.datas[k]
+                speed[k] += env.reward_factor * (0.2 + d.sensordata[env._vel_adr])
+                spin[k] += env.reward_factor * SPIN_COST * env._yaw_rate(d) ** 2
+            if term[k] or trunc[k]:
+                assert env.spin_cost(k) == pytest.approx(spin[k], rel=1e-12, abs=1e-15)
+                assert ret[k] == pytest.approx(speed[k] - env.spin_cost(k) - 50.0 * term[k],
+                                               rel=1e-12, abs=1e-12)
+                ended.append((bool(term[k]), env.spin_cost(k)))
+                ret[k] = speed[k] = spin[k] = 0.0
+        if (term | trunc).any():
+            env.reset(term | trunc)
+            assert all(env.spin_cost(k) == 0.0 for k in np.flatnonzero(term | trunc))
+    assert any(fell for fell, _ in ended) and all(cost > 0 for _, cost in ended)
+
+
+def test_a_checkpoint_from_before_the_spin_cost_still_restores():
+    from acnoise_cli.store import snapshot
+
+    env = ServoWalkerBatch("bioloid", 0.03, [np.random.default_rng(0)], duration=1.2,
+                           reward_factor=1.0)
+    env.reset()
+    env.step(np.full((1, 18), 0.2))
+    arrays, plain = snapshot.capture(env)
+    older = {k: v for k, v in arrays.items() if k not in ("start_x", "spin")}
+    assert len(older) == len(arrays) - 2
+    fresh = ServoWalkerBatch("bioloid", 0.03, [np.random.default_rng(0)], duration=1.2,
+                             reward_factor=1.0)
+    snapshot.restore(fresh, older, plain)  # the episode in progress keeps the fresh values
+    assert fresh.spin_cost(0) == 0.0 < env.spin_cost(0)
+    np.testing.assert_array_equal(fresh.datas[0].qpos, env.datas[0].qpos)
+
+
 @pytest.mark.parametrize("task, inputs", [("walker", 18), ("humanoid", 52), ("bioloid", 46)])
 def test_walker_humanoid_and_bioloid_have_no_gait(task, inputs):
     cfg = compose_config([f"task={task}"])

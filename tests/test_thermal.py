@@ -107,3 +107,25 @@ def test_the_summary_sets_the_trained_walk_against_the_primitive_alone(tmp_path)
     assert got["speed_diff_high"] <= max(gains) + 1e-9
     line = _primitive_line(got)
     assert f"+{100 * np.mean(gains) / 0.8:.0f} %" in line and "falls in 25.0 %" in line
+
+
+def test_the_summary_says_what_spinning_cost_each_arm_and_the_paired_gap(tmp_path):
+    from acnoise_cli.analysis.fig3 import _spin_line, _spins, _with_spin_cost
+
+    white = pd.Series([40.0, 38.0, 42.0, 36.0])
+    auto = pd.Series([20.0, 19.0, 18.0, 17.0])
+    table = pd.DataFrame({"arm": ["white", "autocorrelated"], "diff": [19.5, 19.5]})
+    got = _with_spin_cost(table, {"white": white, "autocorrelated": auto},
+                          np.random.default_rng(0)).set_index("arm")
+    assert got.loc["white", "spin_cost"] == pytest.approx(39.0)
+    assert got.loc["autocorrelated", "spin_cost"] == pytest.approx(18.5)
+    assert got.loc["white", "spin_diff"] == got.loc["autocorrelated", "spin_diff"] == -20.5
+    lo, hi = got.loc["white", "spin_diff_low"], got.loc["white", "spin_diff_high"]
+    assert -24.0 <= lo < -20.5 < hi <= -19.0  # within the pairs' differences, -24 … -19
+    line = _spin_line(got.loc["white"], got.loc["autocorrelated"])
+    assert "white 39.0 [" in line and "autocorrelated 18.5 [" in line
+    assert "accounts for +20.5 of the final return's paired difference +19.5" in line
+    # Stores from before the column (NaN) and the planar walker (0 throughout) say nothing.
+    assert not _spins(pd.DataFrame({"spin_cost": [np.nan, 1.0]}))
+    assert not _spins(pd.DataFrame({"spin_cost": [0.0, 0.0]}))
+    assert _spins(pd.DataFrame({"spin_cost": [0.0, 0.5]})) and not _spins(pd.DataFrame({"x": [1]}))

@@ -21,7 +21,12 @@ from acnoise_cli.analysis.aggregate import (
     summarize,
     tenth_gain,
 )
-from acnoise_cli.core.columns import SMOOTHNESS_COLUMNS, SMOOTHNESS_PANEL, TEMPERATURE_PANEL
+from acnoise_cli.core.columns import (
+    SMOOTHNESS_COLUMNS,
+    SMOOTHNESS_PANEL,
+    SPIN_COLUMN,
+    TEMPERATURE_PANEL,
+)
 from acnoise_cli.core.errors import UserError
 from acnoise_cli.store.files import atomic_write_text
 from acnoise_cli.store.load import load_config_dir, load_evaluations, load_seed_dirs, read_config
@@ -65,7 +70,8 @@ def panel_data(panel: str, arms: dict[str, dict | str], meta: dict, statistic: s
     eval_rng = np.random.default_rng([seed, 1])  # its own: the other CIs stay as before
     judge_rng = np.random.default_rng([seed, 2])  # likewise for the verdict's statistics
     gain_rng = np.random.default_rng([seed, 3])  # and for the first-to-last gain's CI
-    curves, rows, finals, temps = {}, [], {}, {}
+    spin_rng = np.random.default_rng([seed, 4])  # and for the spin cost's
+    curves, rows, finals, temps, spins = {}, [], {}, {}, {}
     for arm, store in arms.items():
         ok, missing = arm_runs(store)
         bad = set(missing)
@@ -87,6 +93,8 @@ def panel_data(panel: str, arms: dict[str, dict | str], meta: dict, statistic: s
             curves[arm][TEMPERATURE_PANEL] = learning_curve(
                 ok, rng, block=meta["block"], value=TEMPERATURE_PANEL, statistic=statistic)
             temps[arm] = final_by_seed(ok, value=TEMPERATURE_PANEL)
+        if meta["servo_health"] and _spins(ok):
+            spins[arm] = final_by_seed(ok, value=SPIN_COLUMN)
         seed_dirs = [arm_path(store) / f"seed{s}" for s in sorted(set(ok["seed"]))]
         rows.append({"panel": panel, "arm": arm, "threshold_of": meta["threshold_of"],
                      **_arm_row(ok, summary, bad, rng),
@@ -100,7 +108,29 @@ def panel_data(panel: str, arms: dict[str, dict | str], meta: dict, statistic: s
     if {"white", "autocorrelated"} <= set(temps):
         paired = paired_difference(temps["autocorrelated"], temps["white"], judge_rng)
         table = table.assign(**{f"temp_{k}": v for k, v in paired.items()})
+    if {"white", "autocorrelated"} <= set(spins):
+        table = _with_spin_cost(table, spins, spin_rng)
     return curves, table
+
+
+def _spins(runs: pd.DataFrame) -> bool:
+    """Whether the runs logged a spin cost (stores from before it hold NaN; the planar
+    walker's is 0 throughout)."""
+    cost = runs.get(SPIN_COLUMN)
+    return cost is not None and bool(cost.notna().all() and (cost > 0).any())
+
+
+def _with_spin_cost(table: pd.DataFrame, spins: dict[str, pd.Series],
+                    rng: np.random.Generator) -> pd.DataFrame:
+    """Each arm's spin cost per episode over the last 10 % (mean over seeds, 95 % CI), and
+    autocorrelated − white paired by seed (the same on both rows)."""
+    columns = [SPIN_COLUMN, f"{SPIN_COLUMN}_low", f"{SPIN_COLUMN}_high"]
+    per_arm = {arm: [float(x[0]) for x in bootstrap_ci(per_seed.to_numpy()[:, None], "mean", rng)]
+               for arm, per_seed in spins.items()}
+    table = table.join(pd.DataFrame.from_dict(per_arm, orient="index", columns=columns),
+                       on="arm")
+    paired = paired_difference(spins["autocorrelated"], spins["white"], rng)
+    return table.assign(**{f"spin_{k}": v for k, v in paired.items()})
 
 
 def _arm_row(ok: pd.DataFrame, summary: dict, bad: list[int], rng: np.random.Generator
@@ -197,6 +227,8 @@ def _verdict(table: pd.DataFrame) -> list[str]:
     lines += [_arm_line("White", w), _arm_line("Autocorrelated", a)]
     if "temp_diff" in table and np.isfinite(w["temp_diff"]):
         lines.append(_temperature_line(w, a))
+    if "spin_diff" in table and np.isfinite(w["spin_diff"]):
+        lines.append(_spin_line(w, a))
     ew, ea = w["episodes_to_threshold"], a["episodes_to_threshold"]
     if not np.isfinite(w["threshold"]):
         lines.append("Episodes to threshold: not computed (this panel sets no threshold).")
@@ -230,6 +262,18 @@ def _temperature_line(w, a) -> str:
             f"{w['temp_rise_peak_high']:.2f}], autocorrelated {a['temp_rise_peak']:.2f} K "
             f"[{a['temp_rise_peak_low']:.2f}, {a['temp_rise_peak_high']:.2f}]; paired "
             f"difference, autocorrelated − white: {diff} K (negative: cooler).")
+
+
+def _spin_line(w, a) -> str:
+    """What spinning cost each arm's return, and how much of the return's gap that is."""
+    arms = "; ".join(f"{name} {row[SPIN_COLUMN]:.1f} [{row[SPIN_COLUMN + '_low']:.1f}, "
+                     f"{row[SPIN_COLUMN + '_high']:.1f}]"
+                     for name, row in (("white", w), ("autocorrelated", a)))
+    return (f"Spin cost per episode (the return's yaw-rate penalty, last 10 %): {arms}; "
+            f"paired difference, autocorrelated − white: {w['spin_diff']:+.1f} "
+            f"[{w['spin_diff_low']:+.1f}, {w['spin_diff_high']:+.1f}], so spinning less "
+            f"accounts for {-w['spin_diff']:+.1f} of the final return's paired difference "
+            f"{w['diff']:+.1f}.")
 
 
 def final_verdict(w, a) -> str:

@@ -27,9 +27,12 @@ def _record(actions, forces, ret, length, env_steps, action, force, reward) -> N
         env_steps[k] += 1
 
 
-def distance_walked(env, k: int) -> float:
-    """Env k's forward displacement since its reset, for envs that report one; else 0."""
-    return env.distance(k) if hasattr(env, "distance") else 0.0
+def walked(env, k: int) -> tuple[float, float]:
+    """Env k's forward displacement [m] and spin cost since its reset, for envs that report
+    them (the walkers); else 0, 0."""
+    if not hasattr(env, "distance"):
+        return 0.0, 0.0
+    return env.distance(k), env.spin_cost(k)
 
 
 @dataclass
@@ -60,17 +63,20 @@ class EpisodeStats:
                 np.ascontiguousarray(force, dtype=np.float64).reshape(self.n, self.action_dim),
                 np.ascontiguousarray(reward, dtype=np.float64))
 
-    def pop(self, k: int, terminated: bool, dt: float, distance: float = 0.0) -> dict:
+    def pop(self, k: int, terminated: bool, dt: float, distance: float = 0.0,
+            spin: float = 0.0) -> dict:
         """Agent k's finished episode as a log row, and a clean slate for its next one.
 
-        distance: how far the body moved forward in the episode [m] (0 where a task has no
-        walking body), logged as its mean forward speed."""
+        distance: how far the body moved forward in the episode [m], logged as its mean
+        forward speed; spin: what spinning cost its return (both 0 where a task has no
+        walking body)."""
         self.finished[k] += 1
         length = min(int(self.length[k]), self.max_steps)
         row = {"episode": int(self.finished[k]), "env_steps": int(self.env_steps[k]),
                "sim_time_s": float(self.env_steps[k] * dt), "return": float(self.ret[k]),
                "length": length, "terminated": bool(terminated),
                "forward_speed": distance / (length * dt) if length else 0.0,
+               "spin_cost": float(spin),
                **episode_metrics(self.actions[k, :length], dt),
                **actuator_load(self.forces[k, :length], self.force_limit),
                **servo_temperature(self.forces[k, :length], self.force_limit, dt)}

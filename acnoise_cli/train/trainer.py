@@ -18,7 +18,7 @@ from acnoise_cli.core.noise import make_noise
 from acnoise_cli.core.specs import AlgoSpec, NoiseSpec, RunSpec, TaskSpec
 from acnoise_cli.core.timescale import Setup
 from acnoise_cli.envs import make_batch_env
-from acnoise_cli.train.episode_stats import EpisodeStats, distance_walked
+from acnoise_cli.train.episode_stats import EpisodeStats, walked
 from acnoise_cli.train.fused_loop import FusedCartPoleLoop
 
 LogFn = Callable[[int, dict], None]  # (agent, its finished episode's log row)
@@ -165,7 +165,7 @@ class BatchTrainer:
                      ) -> list[tuple[int, dict]]:
         """(agent, log row) of each episode that ends where `which` is True, taken from
         `stats` (training's, or an evaluation's own)."""
-        return [(k, stats.pop(k, bool(terminated[k]), self._dt, distance_walked(self.env, k)))
+        return [(k, stats.pop(k, bool(terminated[k]), self._dt, *walked(self.env, k)))
                 for k in np.flatnonzero(which)]
 
     @property

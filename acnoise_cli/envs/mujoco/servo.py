@@ -28,7 +28,10 @@ torso centre below the robot's fall height — ends the episode with the unscale
 is what makes not falling worth learning: without it a robot that dives forward earns a
 positive return. task=walker_gait takes conf/reward/walk_fast.yaml instead (docs/tasks.md).
 `distance(k)` is the torso's forward travel since the reset, logged per episode as
-its forward speed. Held in its standing pose (zero action), either robot stands for the 12 s.
+its forward speed; `spin_cost(k)` is what spinning has cost since then (the sum of the
+reward's −SPIN_COST · yaw rate² terms, reward factor included, as a positive number),
+logged per episode as `spin_cost`, so that a return splits exactly into its terms.
+Held in its standing pose (zero action), each robot stands for the 12 s.
 
 Standing pose q0 (`standing_qpos`). The walker's is dm_control's `qpos0`. The humanoid's
 is the drawn pose leaned back HUMANOID_LEAN at the ankles, soles level, lowered onto the
@@ -219,6 +222,23 @@ class ServoWalkerBatch(MujocoBatchEnv):
         self.reward_factor, self.fall_penalty = float(reward_factor), float(fall_penalty)
         self.alive_bonus = float(alive_bonus)
         self._start_x = np.zeros(self.n_envs)
+        self._spin = np.zeros(self.n_envs)
+
+    # Per-episode accumulators a checkpoint holds besides the simulators: key -> attribute.
+    # Added after checkpoints had been written: one without them resumes with the values
+    # the fresh env holds, which only the episode in progress logs.
+    _EPISODE_STATE = {"start_x": "_start_x", "spin": "_spin"}
+
+    def snapshot_state(self) -> tuple[dict[str, np.ndarray], dict]:
+        arrays, plain = super().snapshot_state()
+        return arrays | {key: getattr(self, name).copy()
+                         for key, name in self._EPISODE_STATE.items()}, plain
+
+    def restore_state(self, arrays: dict[str, np.ndarray], plain: dict) -> None:
+        super().restore_state(arrays, plain)
+        for key, name in self._EPISODE_STATE.items():
+            if key in arrays:
+                getattr(self, name)[...] = arrays[key]
 
     def _observe(self, d, step: int) -> np.ndarray:
         """[torso height, torso orientation, servoed joint angles, all velocities] and, with a
@@ -253,11 +273,16 @@ class ServoWalkerBatch(MujocoBatchEnv):
         d.ctrl[:] = d.qpos[self._qadr]  # the servos start by holding the pose they are in
         mujoco.mj_forward(self.model, d)
         self._start_x[k] = d.xpos[self._torso, 0]
+        self._spin[k] = 0.0
         return self._observe(d, 0)
 
     def distance(self, k: int) -> float:
         """How far env k's torso has moved forward (world x) since its reset [m]."""
         return float(self.datas[k].xpos[self._torso, 0] - self._start_x[k])
+
+    def spin_cost(self, k: int) -> float:
+        """What spinning has cost env k's return since its reset (≥ 0)."""
+        return float(self._spin[k])
 
     def _actions(self, actions: np.ndarray) -> np.ndarray:
         """The servos' set-points (n, action_dim) for set-point offsets `actions` [units of
@@ -274,8 +299,10 @@ class ServoWalkerBatch(MujocoBatchEnv):
         d.ctrl[:] = target
         mujoco.mj_step(self.model, d, nstep=self._skip)
         fallen = d.xpos[self._torso, 2] < self.robot.fall_height
-        speed = d.sensordata[self._vel_adr]
-        reward = (self.fall_penalty if fallen else
-                  self.reward_factor * (self.alive_bonus + speed
-                                        - SPIN_COST * self._yaw_rate(d) ** 2))
+        if fallen:
+            return self._observe(d, self.steps[k] + 1), self.fall_penalty, fallen, \
+                d.actuator_force
+        spin = SPIN_COST * self._yaw_rate(d) ** 2
+        self._spin[k] += self.reward_factor * spin
+        reward = self.reward_factor * (self.alive_bonus + d.sensordata[self._vel_adr] - spin)
         return self._observe(d, self.steps[k] + 1), reward, fallen, d.actuator_force
