@@ -143,6 +143,43 @@ def test_seed_k_of_a_batch_equals_seed_k_alone_bit_for_bit():
     assert batch.returns[9] == alone.returns[0] and batch.returns[8] != batch.returns[9]
 
 
+def test_a_seed_is_evaluated_with_the_policy_it_finished_with_whatever_its_batch():
+    """In a batch, a seed that finishes first goes on stepping and learning, unlogged, while
+    the rest finish: eval.csv must still play the policy of its last training episode, as
+    the same seed alone would."""
+    cfg = compose_config(["algo=acer", "dt=0.1", "algo.memory=500", "algo.learning_starts=50",
+                          "algo.batch_windows=8", "eval_episodes=2"])
+    spec = resolve(cfg)
+    batch = run_batch(spec, [0, 1, 2], episodes=3)
+    lengths = [sum(r["length"] for r in rows) for rows in batch.evaluation]
+    for k, seed in enumerate([0, 1, 2]):
+        alone = run_batch(spec, [seed], episodes=3)
+        assert batch.returns[k] == alone.returns[0]
+        assert batch.evaluation[k] == alone.evaluation[0], seed
+    assert len(set(lengths)) > 1  # the seeds' policies differ, so a mix-up would show
+
+
+def test_a_checkpoint_after_a_seed_finished_keeps_the_policy_it_finished_with(tmp_path):
+    from acnoise_cli.store import snapshot
+    from acnoise_cli.train.evaluation import evaluate
+    from acnoise_cli.train.trainer import BatchTrainer
+
+    spec = resolve(compose_config(["algo=acer", "dt=0.1", "algo.memory=500",
+                                   "algo.learning_starts=50", "algo.batch_windows=8"]))
+    whole = BatchTrainer(spec, [0, 1, 2], episodes=3)
+    while whole.loop.active.all():  # until the first seed finishes
+        whole.step()
+    for _ in range(5):  # a few unlogged updates of it
+        whole.step()
+    snapshot.save(tmp_path / "ckpt.npz", whole.checkpointed(), {"seeds": [0, 1, 2]})
+    resumed = BatchTrainer(spec, [0, 1, 2], episodes=3)
+    snapshot.restore(resumed.checkpointed(), *snapshot.load(tmp_path / "ckpt.npz")[:2])
+    for trainer in (whole, resumed):
+        while trainer.running:
+            trainer.step()
+    assert evaluate(whole, 2) == evaluate(resumed, 2)
+
+
 def test_acer_trains_half_cheetah():
     cheetah = compose_config(["algo=acer", "task=half_cheetah", "policy=white",
                               "task.env.duration=0.2", "algo.learning_starts=5"])

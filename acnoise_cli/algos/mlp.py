@@ -78,6 +78,13 @@ class ActorCriticNets:
         """(B, size) every agent's parameters in one row."""
         return self.params
 
+    def agent_params(self, k: int) -> np.ndarray:
+        """A copy of agent k's parameters."""
+        return self.params[k].copy()
+
+    def set_agent_params(self, k: int, values: np.ndarray) -> None:
+        self.params[k] = values
+
     def forward(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(g (B, out), V (B,), hidden (B, 2H)) at states x (B, in)."""
         mean, value, hidden = self.forward_many(x[:, None, :])

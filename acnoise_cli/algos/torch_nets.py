@@ -145,6 +145,13 @@ class TorchNets:
         """(B, size) every agent's parameters, as float64."""
         return self.params.cpu().double().numpy()
 
+    def agent_params(self, k: int) -> np.ndarray:
+        """A copy of agent k's parameters, as stored (float32)."""
+        return self.params[k].cpu().numpy().copy()
+
+    def set_agent_params(self, k: int, values: np.ndarray) -> None:
+        self.params[k].copy_(torch.as_tensor(values, device=self.params.device))
+
 
 class Adam:
     """Adam (Kingma & Ba 2015) on a (B, size) tensor: moments per agent and weight, so agents

@@ -46,6 +46,13 @@ class BatchEnv:
         # max_steps per env: numpy compares two arrays faster than an array and a Python int.
         self._limit = np.full(self.n_envs, self.max_steps)
 
+    def reset_stream(self, k: int) -> dict:
+        """The state of what env k's next resets draw from (plain values)."""
+        return self.rngs[k].bit_generator.state
+
+    def set_reset_stream(self, k: int, state: dict) -> None:
+        self.rngs[k].bit_generator.state = state
+
     def _rows(self, mask: np.ndarray | None):
         """The envs a reset mask (n_envs,) selects: all if None."""
         if mask is None:

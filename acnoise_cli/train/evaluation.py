@@ -13,7 +13,10 @@ import numpy as np
 
 
 def evaluate(trainer, episodes: int) -> list[list[dict]]:
-    """Per seed, `episodes` log rows of g(s) alone (none for a seed that diverged)."""
+    """Per seed, `episodes` log rows of g(s) alone (none for a seed that diverged), with g
+    and the env's starts as the seed's last training episode left them, whichever seeds
+    shared its batch."""
+    trainer.back_to_training_end()
     n = len(trainer.seeds)
     # A conditioning agent's extra inputs are the noise's state, all 0 without noise (and
     # only its critic reads them).

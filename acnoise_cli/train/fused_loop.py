@@ -15,7 +15,8 @@ is the generic path's, from the same per-row kernels (tanh included) in the same
 so both paths give the same numbers bit for bit (tests). Each agent is still its own
 loop iteration: agent k's numbers do not depend on the rest of the batch.
 One difference: an agent that has finished its episodes (or diverged) is no longer
-stepped here, while the generic path goes on stepping and updating it unlogged.
+stepped here, while the generic path goes on stepping and updating it unlogged (either
+way its evaluation starts from where its training ended: BatchTrainer.back_to_training_end).
 
 Used when the task is Cart-Pole, the algorithm the actor-critic with a linear mean (the
 default), and the noise a moving average (white is M = 1), under either density; anything

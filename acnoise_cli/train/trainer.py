@@ -73,9 +73,16 @@ class BatchTrainer:
         self.agent = _make_agent(spec.algo, setup, self.env, agent_rngs, self._view)
         self.stats = EpisodeStats(len(seeds), self.env.action_dim, self.env.max_steps,
                                   self.env.force_limit)
+        nets = self.agent.nets
+        # As agent k's last training episode ended (valid where final_kept[k]): its parameters
+        # and its env's reset stream. The generic path goes on stepping and updating a
+        # finished agent, unlogged, until its whole batch has finished; its evaluation
+        # starts from these instead, as it would have alone.
         self.loop = SimpleNamespace(
             steps=0, returns=[[] for _ in seeds], status=["running"] * len(seeds),
-            active=np.ones(len(seeds), bool), obs=None)
+            active=np.ones(len(seeds), bool), obs=None,
+            final_params=np.stack([nets.agent_params(k) for k in range(len(seeds))]),
+            final_streams=[None] * len(seeds), final_kept=np.zeros(len(seeds), bool))
         self._scale = _scale(spec.task, self.env.obs_dim)
         self._dt, self._episodes, self.seeds = setup.dt, episodes, list(seeds)
         self.loop.obs = self.env.reset() * self._scale
@@ -132,6 +139,7 @@ class BatchTrainer:
                     log(k, row)
                 if row["episode"] >= self._episodes:
                     loop.active[k], loop.status[k] = False, "finished"
+                    self._keep_final(k)
             loop.obs = self.env.reset(done) * self._scale
             self.noise.reset(done)
             self.agent.start_episodes(done)
@@ -160,6 +168,20 @@ class BatchTrainer:
                         rows[k].append(row)
                 obs = env.reset(done) * self._scale
         return rows
+
+    def _keep_final(self, k: int) -> None:
+        loop = self.loop
+        loop.final_params[k] = self.agent.nets.agent_params(k)
+        loop.final_streams[k] = self.env.reset_stream(k)
+        loop.final_kept[k] = True
+
+    def back_to_training_end(self) -> None:
+        """Give every agent that has finished training its parameters and env reset stream
+        of that moment back (a checkpoint from before they were kept has none: then the
+        current ones stay)."""
+        for k in np.flatnonzero(self.loop.final_kept):
+            self.agent.nets.set_agent_params(k, self.loop.final_params[k])
+            self.env.set_reset_stream(k, self.loop.final_streams[k])
 
     def end_episodes(self, stats: EpisodeStats, terminated: np.ndarray, which: np.ndarray
                      ) -> list[tuple[int, dict]]:

@@ -75,11 +75,17 @@ class DMCBatch(SteppedBatchEnv):
                   "warmstart": np.stack([e.physics.data.qacc_warmstart.copy()
                                          for e in self.envs]),
                   "ctrl": np.stack([e.physics.data.ctrl.copy() for e in self.envs])}
-        randoms = []
-        for env in self.envs:
-            name, keys, pos, has_gauss, cached = env.task.random.get_state()
-            randoms.append([name, keys.tolist(), int(pos), int(has_gauss), float(cached)])
-        return arrays, {"randoms": randoms}
+        return arrays, {"randoms": [self.reset_stream(k) for k in range(self.n_envs)]}
+
+    def reset_stream(self, k: int) -> list:
+        """Env k's task RandomState, which draws its starts, as plain values."""
+        name, keys, pos, has_gauss, cached = self.envs[k].task.random.get_state()
+        return [name, keys.tolist(), int(pos), int(has_gauss), float(cached)]
+
+    def set_reset_stream(self, k: int, state: list) -> None:
+        name, keys, pos, has_gauss, cached = state
+        self.envs[k].task.random.set_state((name, np.array(keys, dtype=np.uint32), pos,
+                                            has_gauss, cached))
 
     def _set_sim_state(self, arrays: dict[str, np.ndarray], plain: dict) -> None:
         for k, env in enumerate(self.envs):
@@ -87,6 +93,4 @@ class DMCBatch(SteppedBatchEnv):
                 env.physics.set_state(arrays["state"][k])
             env.physics.data.qacc_warmstart[...] = arrays["warmstart"][k]
             env.physics.data.ctrl[...] = arrays["ctrl"][k]
-            name, keys, pos, has_gauss, cached = plain["randoms"][k]
-            env.task.random.set_state((name, np.array(keys, dtype=np.uint32), pos, has_gauss,
-                                       cached))
+            self.set_reset_stream(k, plain["randoms"][k])
