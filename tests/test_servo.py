@@ -242,8 +242,11 @@ def test_an_episodes_return_splits_exactly_into_speed_spin_and_fall():
             ret[k] += reward[k]
             if not term[k]:
                 d = env.datas[k]
-                speed[k] += env.reward_factor * (0.2 + d.sensordata[env._vel_adr])
-                spin[k] += env.reward_factor * SPIN_COST * env._yaw_rate(d) ** 2
+                v, yaw = d.sensordata[env._vel_adr], env._yaw_rate(d)
+                # The reward as written before spin_cost was logged, bit for bit.
+                assert reward[k] == env.reward_factor * (0.2 + v - SPIN_COST * yaw ** 2)
+                speed[k] += env.reward_factor * (0.2 + v)
+                spin[k] += env.reward_factor * SPIN_COST * yaw ** 2
             if term[k] or trunc[k]:
                 assert env.spin_cost(k) == pytest.approx(spin[k], rel=1e-12, abs=1e-15)
                 assert ret[k] == pytest.approx(speed[k] - env.spin_cost(k) - 50.0 * term[k],
