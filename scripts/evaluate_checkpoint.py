@@ -3,7 +3,8 @@
 `reproduce` evaluates an arm (the policy mean without noise, and a task's motion primitive
 alone) only once every seed has finished. This does the same for a run still going, or
 interrupted: it restores each arm's newest good checkpoint in memory, plays every seed
-`--eval-episodes` times with `train.evaluation.evaluate` and `open_loop`, and prints forward
+`--eval-episodes` times with `train.evaluation.evaluate` and `open_loop` (a seed that had
+already finished is played as its last training episode left it), and prints forward
 speed, falls and the trained policy minus the primitive alone, paired by seed (95 %
 bootstrap CI). The store is only read.
 
