@@ -40,7 +40,11 @@ def test_fused_and_generic_paths_give_the_same_numbers(overrides):
     assert fused.loop.returns == generic.loop.returns
     assert all(len(r) == 4 for r in fused.loop.returns)
     assert fused.loop.status == generic.loop.status == ["finished"] * 3
-    np.testing.assert_array_equal(fused.stats.finished, generic.stats.finished)
+    # The generic path goes on stepping a finished agent and keeps its further episodes
+    # (loop.beyond, for a longer run to go on from); the fused loop stops it.
+    np.testing.assert_array_equal(fused.stats.finished, 4)
+    assert fused.loop.beyond == [[], [], []]
+    np.testing.assert_array_equal(generic.stats.finished, [4 + len(b) for b in generic.loop.beyond])
     # Weights mid-run, while every agent is still active (generic goes on stepping agents
     # that are done, fused leaves them as they finished).
     steps, long = 3 * fused.env.max_steps // 2, 1000

@@ -16,7 +16,7 @@ from acnoise_cli.config.effective import (
     progress_interval,
     seed_list,
 )
-from acnoise_cli.config.store_names import config_dir
+from acnoise_cli.config.store_names import config_dir, lineage_hash
 from acnoise_cli.core.checks import whole
 from acnoise_cli.core.errors import UserError
 from acnoise_cli.core.specs import (
@@ -100,7 +100,7 @@ def resolve(cfg: DictConfig) -> RunSpec:
     root = Path(cfg.results_dir)
     store = StoreSpec(root=root, path=config_dir(root, cfg, eff.setup.dt, budget.episodes),
                       logger=check_logger(cfg.get("logger", "none")),
-                      config_yaml=_config_texts(cfg, eff, budget))
+                      config_yaml=_config_texts(cfg, eff, budget), lineage=lineage_hash(cfg))
     return RunSpec(label=f"{cfg.task.name} {cfg.policy.name} dt={eff.setup.dt:g}",
                    task=task_spec(cfg.task), noise=eff.noise, algo=algo_spec(cfg),
                    budget=budget, store=store, effective=eff)

@@ -28,8 +28,9 @@ _DEFAULT_DENSITY = "marginal"
 _STATELESS_NOISE = "white"
 _DEFAULT_SCORE = "state"
 
-def config_hash(cfg: DictConfig, episodes: int) -> str:
-    """8 hex digits identifying everything that changes a run's numbers, budget included."""
+def config_hash(cfg: DictConfig, episodes: int | None) -> str:
+    """8 hex digits identifying everything that changes a run's numbers, budget included
+    (None: every budget alike, see `lineage_hash`)."""
     data = OmegaConf.to_container(cfg, resolve=True)
     for key in _NOT_IDENTITY:
         data.pop(key, None)
@@ -51,6 +52,13 @@ def config_hash(cfg: DictConfig, episodes: int) -> str:
             algo["condition_on_noise"] = False
     data["episodes"] = episodes  # whether it came from the profile or was given directly
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:8]
+
+
+def lineage_hash(cfg: DictConfig) -> str:
+    """config_hash without the budget: runs that differ only in their episodes share it, and
+    the same seeds take the same path through their common episodes (the budget only says
+    when to stop), so a longer run can go on from a shorter one's end."""
+    return config_hash(cfg, None)
 
 
 def config_dir(root: Path, cfg: DictConfig, dt: float, episodes: int) -> Path:

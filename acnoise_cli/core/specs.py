@@ -87,6 +87,7 @@ class StoreSpec:
     path: Path  # root/runs/<task>-<policy>-dt<dt>-<hash>
     logger: str = "none"
     config_yaml: dict[int, str] = field(default_factory=dict)  # per seed: its config.yaml
+    lineage: str = ""  # the config's hash without the budget (store_names.lineage_hash)
 
 
 @dataclass(frozen=True)

@@ -88,4 +88,5 @@ def resume(trainer: BatchTrainer, loaded: Snapshot, runs: list[SeedRun] | None) 
 
 
 def save(rule: CheckpointRule, trainer: BatchTrainer, seeds: list[int]) -> None:
-    snapshot.save(rule.path, trainer.checkpointed(), {"seeds": seeds})
+    snapshot.save(rule.path, trainer.checkpointed(),
+                  {"seeds": seeds, "extendable": trainer.extendable})

@@ -18,7 +18,7 @@ from acnoise_cli.core.metrics import actuator_load, episode_metrics, servo_tempe
 def _record(actions, forces, ret, length, env_steps, action, force, reward) -> None:
     max_steps = actions.shape[1]
     for k in range(actions.shape[0]):
-        # An agent that goes on stepping past its budget wraps around: no longer logged.
+        # A diverged agent goes on stepping with nothing popped: it wraps around, unlogged.
         slot = length[k] % max_steps
         actions[k, slot] = action[k]
         forces[k, slot] = force[k]

@@ -1,11 +1,15 @@
 """Training jobs: a run's seeds in batches, each logged to the store, checkpointed, resumed.
 
 Finished seeds are skipped and interrupted ones resume, so the same job run again only does
-what is left; a job may hold only some of a configuration's seeds (`split_seeds`).
+what is left; a job may hold only some of a configuration's seeds (`split_seeds`). A job
+with more episodes than a finished run of the same configuration and seeds in the same
+store goes on from that run's last checkpoint instead of starting over (`shorter_run`):
+the budget only says when to stop, so its numbers are those of a run started afresh.
 """
 
 from __future__ import annotations
 
+import shutil
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -53,17 +57,20 @@ def run_batch(spec: RunSpec, seeds: list[int], episodes: int,
     checkpoint if given), then play each finished one `eval_episodes` times without noise
     (as many as the spec's budget says)."""
     trainer = BatchTrainer(spec, seeds, episodes)
+    log = None if runs is None else (lambda k, row: runs[k].append_episode(row))
     if start_from is not None:
         resume(trainer, start_from, runs)
+        trainer.reopen(log)  # a shorter run's seeds go on to this budget
         if progress is not None:  # the checkpoint's episodes: done, not scored (NaN)
             progress(sum(map(len, trainer.loop.returns)), float("nan"))
-    log = None if runs is None else (lambda k, row: runs[k].append_episode(row))
     start = time.perf_counter()
     steps_before = trainer.loop.steps
     n_eval = spec.budget.eval_episodes
     # Overflow on the way to NaN is expected of a diverging agent: it is caught and reported.
     with np.errstate(over="ignore", invalid="ignore"):
         _loop(trainer, log, progress, checkpoints, seeds)
+        if checkpoints.path and checkpoints.every:  # the end, for a longer run to go on from
+            save(checkpoints, trainer, seeds)
         wall = time.perf_counter() - start
         evaluation = evaluate(trainer, n_eval) if n_eval else None
         baseline = open_loop(trainer, n_eval) if n_eval else None
@@ -119,11 +126,18 @@ def _train_chunk(job: RunSpec, base: Path, seeds: list[int], progress: ProgressF
         return outcome
     ckpt = checkpoint_path(base, seeds)
     start_from = newest_good_checkpoint(ckpt, seeds)
+    shorter = shorter_run(job, seeds) if start_from is None else None
     for run, seed in zip(runs, seeds, strict=True):
         if start_from is not None and run.meta_path.exists():
             run.mark_resumed()
-        else:
-            run.start(job.store.config_yaml[seed], new_meta(seed))
+            continue
+        meta = {**new_meta(seed), "lineage": job.store.lineage, "episodes": job.episodes}
+        run.start(job.store.config_yaml[seed], meta | ({"extends": shorter.path.parent.name}
+                                                       if shorter else {}))
+        if shorter is not None:
+            shutil.copyfile(shorter.path.parent / f"seed{seed}" / "episodes.csv",
+                            run.path / "episodes.csv")
+    start_from = start_from or shorter
     rule = CheckpointRule(ckpt, job.budget.checkpoint_every, job.budget.checkpoint_seconds)
     try:
         outcome = run_batch(job, seeds, job.episodes, runs, progress, checkpoints=rule,
@@ -139,6 +153,40 @@ def _train_chunk(job: RunSpec, base: Path, seeds: list[int], progress: ProgressF
         run.finish("finished" if state == "finished" else "diverged",
                    None if state == "finished" else state)
     return outcome
+
+
+def shorter_run(job: RunSpec, seeds: list[int]) -> Snapshot | None:
+    """The checkpoint to go on from of the longest finished run in the same store with the
+    same configuration and seed batch but fewer episodes; None if there is none. Only a
+    checkpoint that keeps the episodes its finished seeds ran past their budget qualifies
+    (`BatchTrainer.reopen`), and only if none of them reaches this job's budget."""
+    candidates = []
+    if not job.store.lineage or not job.store.path.parent.is_dir():
+        return None
+    for other in job.store.path.parent.iterdir():
+        metas = [_read_meta(other / f"seed{s}") for s in seeds]
+        episodes = metas[0].get("episodes")
+        if other != job.store.path and isinstance(episodes, int) and episodes < job.episodes \
+                and all(m.get("lineage") == job.store.lineage and m.get("status") == "finished"
+                        and m.get("episodes") == episodes for m in metas):
+            candidates.append((episodes, other))
+    if not candidates:
+        return None
+    loaded = newest_good_checkpoint(checkpoint_path(max(candidates)[1], seeds), seeds)
+    if loaded is None or not loaded.extra.get("extendable"):
+        return None
+    logged = loaded.plain.get("loop.returns", [])
+    beyond = loaded.plain.get("loop.beyond", [])
+    if any(len(r) + len(b) >= job.episodes for r, b in zip(logged, beyond, strict=True)):
+        return None
+    return loaded
+
+
+def _read_meta(seed_dir: Path) -> dict:
+    try:
+        return SeedRun(seed_dir).read_meta()
+    except (OSError, ValueError):
+        return {}
 
 
 def split_seeds(job: RunSpec, parts: int) -> list[RunSpec]:

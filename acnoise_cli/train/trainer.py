@@ -59,6 +59,12 @@ def check_buildable(spec: RunSpec) -> None:
     BatchTrainer(spec, spec.seeds[:1], spec.episodes, fused=False)
 
 
+def _plain(row: dict) -> dict:
+    """A log row in plain Python types (checkpoints store it as JSON)."""
+    return {key: value.item() if isinstance(value, np.generic) else value
+            for key, value in row.items()}
+
+
 class BatchTrainer:
     """len(seeds) agents trained together; its mutable state is exactly what a checkpoint holds."""
 
@@ -82,7 +88,10 @@ class BatchTrainer:
             steps=0, returns=[[] for _ in seeds], status=["running"] * len(seeds),
             active=np.ones(len(seeds), bool), obs=None,
             final_params=np.stack([nets.agent_params(k) for k in range(len(seeds))]),
-            final_streams=[None] * len(seeds), final_kept=np.zeros(len(seeds), bool))
+            final_streams=[None] * len(seeds), final_kept=np.zeros(len(seeds), bool),
+            beyond=[[] for _ in seeds])
+        # beyond[k]: the log rows of a finished agent's episodes since, unlogged, so that a
+        # longer run of the same seeds can go on from a checkpoint of this one (reopen).
         self._scale = _scale(spec.task, self.env.obs_dim)
         self._dt, self._episodes, self.seeds = setup.dt, episodes, list(seeds)
         self.loop.obs = self.env.reset() * self._scale
@@ -132,6 +141,9 @@ class BatchTrainer:
         done = terminated | truncated
         finished = []
         if done.any():
+            past_budget = done & ~loop.active & (np.array(loop.status) == "finished")
+            for k, row in self.end_episodes(stats, terminated, past_budget):
+                loop.beyond[k].append(_plain(row))
             for k, row in self.end_episodes(stats, terminated, done & loop.active):
                 loop.returns[k].append(row["return"])
                 finished.append(row["return"])
@@ -169,6 +181,23 @@ class BatchTrainer:
                 obs = env.reset(done) * self._scale
         return rows
 
+    def reopen(self, log: LogFn | None = None) -> None:
+        """After resuming a checkpoint of a shorter run of the same seeds: every agent that
+        finished there short of this trainer's budget goes on, and the episodes it ran past
+        its old budget are logged now. (A resumed run of the same budget has none.)"""
+        loop = self.loop
+        for k, status in enumerate(loop.status):
+            if status != "finished" or len(loop.returns[k]) >= self._episodes:
+                continue
+            rows, loop.beyond[k] = loop.beyond[k], []
+            if len(loop.returns[k]) + len(rows) >= self._episodes:
+                raise ValueError(f"agent {k} ran past this budget unlogged; it cannot go on")
+            for row in rows:
+                loop.returns[k].append(row["return"])
+                if log is not None:
+                    log(k, row)
+            loop.status[k], loop.active[k], loop.final_kept[k] = "running", True, False
+
     def _keep_final(self, k: int) -> None:
         loop = self.loop
         loop.final_params[k] = self.agent.nets.agent_params(k)
@@ -189,6 +218,14 @@ class BatchTrainer:
         `stats` (training's, or an evaluation's own)."""
         return [(k, stats.pop(k, bool(terminated[k]), self._dt, *walked(self.env, k)))
                 for k in np.flatnonzero(which)]
+
+    @property
+    def extendable(self) -> bool:
+        """Whether a longer run of these seeds can go on from this trainer's state (reopen):
+        on the generic path a finished agent goes on as in a longer run, and `beyond` keeps
+        its episodes. The fused loop stops a finished agent while the noise stream it
+        shares with the batch moves on, so its seeds could not pick up where they were."""
+        return self._fused is None
 
     @property
     def running(self) -> bool:

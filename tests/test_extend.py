@@ -1,0 +1,53 @@
+"""A run with more episodes than a finished run of the same configuration goes on from its
+end (train.jobs.shorter_run) and gives the numbers of a run started afresh."""
+
+import json
+
+import pandas as pd
+import pytest
+
+from acnoise_cli.store import snapshot
+
+ACER = ["algo=acer", "dt=0.1", "algo.memory=500", "algo.learning_starts=50",
+        "algo.batch_windows=8"]
+FUSED = ["profile=smoke"]  # the actor-critic on Cart-Pole: the fused loop
+
+
+def _train(cli, root, overrides, episodes):
+    code, _, err = cli("train", *overrides, "seeds=3", f"episodes={episodes}",
+                       "eval_episodes=2", f"results_dir={root}")
+    assert code == 0, err
+    (run,) = [p for p in (root / "runs").iterdir()
+              if json.loads((p / "seed0" / "meta.json").read_text())["episodes"] == episodes]
+    return run
+
+
+@pytest.mark.parametrize("overrides, goes_on", [(ACER, True), (FUSED, False)],
+                         ids=["acer", "fused"])
+def test_a_longer_run_goes_on_from_a_shorter_ones_end_with_the_numbers_of_a_fresh_one(
+        cli, tmp_path, overrides, goes_on):
+    """ACER goes on from the 3-episode run; the fused Cart-Pole loop, which cannot
+    (BatchTrainer.extendable), starts afresh. The numbers are a fresh run's either way."""
+    fresh = _train(cli, tmp_path / "fresh", overrides, 6)
+    short = _train(cli, tmp_path / "grown", overrides, 3)
+    (end,) = short.glob("checkpoint-*.npz")
+    _, plain, extra = snapshot.load(end)
+    assert extra["extendable"] == goes_on
+    if goes_on:  # seeds that finished first ran on, unlogged: their episodes were kept
+        assert any(plain["loop.beyond"]) and not all(plain["loop.beyond"])
+    grown = _train(cli, tmp_path / "grown", overrides, 6)
+    for seed in range(3):
+        meta = json.loads((grown / f"seed{seed}" / "meta.json").read_text())
+        assert meta.get("extends") == (short.name if goes_on else None)
+        assert meta["status"] == "finished"
+        for name in ("episodes.csv", "eval.csv"):
+            a = pd.read_csv(fresh / f"seed{seed}" / name)
+            b = pd.read_csv(grown / f"seed{seed}" / name)
+            assert len(a) == (6 if name == "episodes.csv" else 2)
+            pd.testing.assert_frame_equal(a, b)
+
+
+def test_no_shorter_run_to_go_on_from_when_the_configuration_differs(cli, tmp_path):
+    _train(cli, tmp_path, ACER, 3)
+    other = _train(cli, tmp_path, [*ACER, "algo.batch_windows=4"], 6)
+    assert "extends" not in json.loads((other / "seed0" / "meta.json").read_text())
