@@ -11,6 +11,9 @@ from acnoise_cli.store import snapshot
 ACER = ["algo=acer", "dt=0.1", "algo.memory=500", "algo.learning_starts=50",
         "algo.batch_windows=8"]
 FUSED = ["profile=smoke"]  # the actor-critic on Cart-Pole: the fused loop
+BIOLOID = ["experiment=fig3c", "policy=autocorrelated", "policy.M=3", "dt=0.03",
+           "policy.sigma=0.035", "task.env.duration=0.6", "algo.learning_starts=20",
+           "algo.actor_warmup_steps=0", "algo.memory=500", "algo.batch_windows=8"]
 
 
 def _train(cli, root, overrides, episodes):
@@ -22,18 +25,20 @@ def _train(cli, root, overrides, episodes):
     return run
 
 
-@pytest.mark.parametrize("overrides, goes_on", [(ACER, True), (FUSED, False)],
-                         ids=["acer", "fused"])
+@pytest.mark.parametrize("overrides, goes_on", [(ACER, True), (BIOLOID, True), (FUSED, False)],
+                         ids=["acer", "bioloid", "fused"])
 def test_a_longer_run_goes_on_from_a_shorter_ones_end_with_the_numbers_of_a_fresh_one(
         cli, tmp_path, overrides, goes_on):
     """ACER goes on from the 3-episode run; the fused Cart-Pole loop, which cannot
-    (BatchTrainer.extendable), starts afresh. The numbers are a fresh run's either way."""
+    (BatchTrainer.extendable), starts afresh. The numbers are a fresh run's either way.
+    On Cart-Pole the seeds' episodes differ in length, so some finish first and run on; the
+    Bioloid's 0.6 s episodes all last their 20 steps (a servo env's state goes on)."""
     fresh = _train(cli, tmp_path / "fresh", overrides, 6)
     short = _train(cli, tmp_path / "grown", overrides, 3)
     (end,) = short.glob("checkpoint-*.npz")
     _, plain, extra = snapshot.load(end)
     assert extra["extendable"] == goes_on
-    if goes_on:  # seeds that finished first ran on, unlogged: their episodes were kept
+    if overrides is ACER:  # seeds that finished first ran on, unlogged: episodes kept
         assert any(plain["loop.beyond"]) and not all(plain["loop.beyond"])
     grown = _train(cli, tmp_path / "grown", overrides, 6)
     for seed in range(3):
