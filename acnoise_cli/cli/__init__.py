@@ -90,11 +90,14 @@ def reproduce_cmd(
 
     Writes `RESULTS_DIR/FIGURE/FIGURE.png` and `.pdf`, `summary.csv` and `summary.md` (the
     paper's claim per panel and what the measured numbers say). Finished runs in the store
-    are reused; interrupted ones resume from their last checkpoint.
+    are reused; interrupted ones resume from their last checkpoint; a run with more episodes
+    than a finished one of the same settings goes on from its end.
 
     Examples:
 
     * `acnoise reproduce fig3` — all panels, quick profile
+
+    * `acnoise reproduce fig3a episodes=300`, after `episodes=100` — goes on from episode 100
 
     * `acnoise reproduce fig3b profile=paper` — Cart-Pole at the paper's scale
 
