@@ -56,3 +56,19 @@ def test_no_shorter_run_to_go_on_from_when_the_configuration_differs(cli, tmp_pa
     _train(cli, tmp_path, ACER, 3)
     other = _train(cli, tmp_path, [*ACER, "algo.batch_windows=4"], 6)
     assert "extends" not in json.loads((other / "seed0" / "meta.json").read_text())
+
+
+def test_a_shorter_run_whose_early_seeds_ran_past_the_new_budget_is_not_gone_on_from(
+        cli, tmp_path):
+    """From 3 episodes to 4: a seed that finished first and ran a 4th episode unlogged in the
+    3-episode run ended it without its state being kept, so that run cannot be gone on
+    from; the 4-episode run starts afresh, with a fresh run's numbers."""
+    short = _train(cli, tmp_path / "grown", ACER, 3)
+    (end,) = short.glob("checkpoint-*.npz")
+    assert max(map(len, snapshot.load(end)[1]["loop.beyond"])) >= 1  # what makes it so
+    grown = _train(cli, tmp_path / "grown", ACER, 4)
+    fresh = _train(cli, tmp_path / "fresh", ACER, 4)
+    assert "extends" not in json.loads((grown / "seed0" / "meta.json").read_text())
+    for seed in range(3):
+        pd.testing.assert_frame_equal(pd.read_csv(fresh / f"seed{seed}" / "episodes.csv"),
+                                      pd.read_csv(grown / f"seed{seed}" / "episodes.csv"))
