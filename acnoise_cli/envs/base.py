@@ -121,12 +121,20 @@ class SteppedBatchEnv(BatchEnv):
 
     # The simulators' state lives outside Python attributes (MuJoCo's C structs), so the
     # checkpoint asks for it (store.snapshot calls these instead of walking attributes).
+    # A subclass's own buffers, key -> attribute, added after checkpoints had been written:
+    # a checkpoint without one leaves the fresh env's value.
+    _LATER_STATE: dict[str, str] = {}
+
     def snapshot_state(self) -> tuple[dict[str, np.ndarray], dict]:
         arrays, plain = self._sim_state()
-        arrays |= {key: getattr(self, name).copy() for key, name in _LOOP_STATE.items()}
+        arrays |= {key: getattr(self, name).copy()
+                   for key, name in (_LOOP_STATE | self._LATER_STATE).items()}
         return arrays, plain
 
     def restore_state(self, arrays: dict[str, np.ndarray], plain: dict) -> None:
         self._set_sim_state(arrays, plain)
         for key, name in _LOOP_STATE.items():
             getattr(self, name)[...] = arrays[key]
+        for key, name in self._LATER_STATE.items():
+            if key in arrays:
+                getattr(self, name)[...] = arrays[key]

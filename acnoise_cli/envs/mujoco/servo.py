@@ -224,21 +224,9 @@ class ServoWalkerBatch(MujocoBatchEnv):
         self._start_x = np.zeros(self.n_envs)
         self._spin = np.zeros(self.n_envs)
 
-    # Per-episode accumulators a checkpoint holds besides the simulators: key -> attribute.
-    # Added after checkpoints had been written: one without them resumes with the values
-    # the fresh env holds, which only the episode in progress logs.
-    _EPISODE_STATE = {"start_x": "_start_x", "spin": "_spin"}
-
-    def snapshot_state(self) -> tuple[dict[str, np.ndarray], dict]:
-        arrays, plain = super().snapshot_state()
-        return arrays | {key: getattr(self, name).copy()
-                         for key, name in self._EPISODE_STATE.items()}, plain
-
-    def restore_state(self, arrays: dict[str, np.ndarray], plain: dict) -> None:
-        super().restore_state(arrays, plain)
-        for key, name in self._EPISODE_STATE.items():
-            if key in arrays:
-                getattr(self, name)[...] = arrays[key]
+    # The per-episode accumulators; from an older checkpoint without them, only the episode
+    # in progress logs the fresh env's values.
+    _LATER_STATE = {"start_x": "_start_x", "spin": "_spin"}
 
     def _observe(self, d, step: int) -> np.ndarray:
         """[torso height, torso orientation, servoed joint angles, all velocities] and, with a
