@@ -276,6 +276,35 @@ def _spin_line(w, a) -> str:
             f"{w['diff']:+.1f}.")
 
 
+def has_flattened(row) -> bool:
+    """Whether an arm's curve no longer rises: the 95 % CI of its last 20 %'s change lies
+    below FLAT_SHARE of its first-to-last gain (a summary row: rise_high, gain)."""
+    return bool(row["rise_high"] < FLAT_SHARE * max(row["gain"], 0.0))
+
+
+def rise_text(name: str, row) -> str:
+    """'white +1.0 [−8.2, +9.5] after a gain of +56.0': an arm's late change, in words."""
+    return (f"{name} {row['rise']:+.1f} [{row['rise_low']:+.1f}, {row['rise_high']:+.1f}] "
+            f"after a gain of {row['gain']:+.1f}")
+
+
+def not_flat(table: pd.DataFrame, arms: list[str]) -> list[str]:
+    """Of `arms`, why each that has not flattened by summary.md's rule has not (its late
+    change, too few episodes, or no finished seed); empty when all have."""
+    rows = table.set_index("arm") if not table.empty else pd.DataFrame()
+    reasons = []
+    for arm in arms:
+        row = rows.loc[arm] if arm in rows.index else None
+        if row is None or not row.get("n_seeds", 0):
+            reasons.append(f"{arm}: no finished seed")
+        elif int(row["episodes"]) < MIN_EPISODES_TO_JUDGE:
+            reasons.append(f"{arm}: {int(row['episodes'])} episodes per seed, fewer than "
+                           f"the {MIN_EPISODES_TO_JUDGE} a flat curve is judged on")
+        elif not has_flattened(row):
+            reasons.append(rise_text(arm, row) + " over the last 20 %")
+    return reasons
+
+
 def final_verdict(w, a) -> str:
     """Whether the final returns differ, by the paired CI, once the curves have flattened.
 
@@ -286,10 +315,8 @@ def final_verdict(w, a) -> str:
     if episodes < MIN_EPISODES_TO_JUDGE:
         return (f"Too few episodes to judge the final performance: {episodes} per seed "
                 f"(at least {MIN_EPISODES_TO_JUDGE}, and curves that no longer rise).")
-    rising = [f"{name} {row['rise']:+.1f} [{row['rise_low']:+.1f}, {row['rise_high']:+.1f}] "
-              f"after a gain of {row['gain']:+.1f}" for name, row in (("white", w),
-                                                                ("autocorrelated", a))
-              if not row["rise_high"] < FLAT_SHARE * max(row["gain"], 0.0)]
+    rising = [rise_text(name, row) for name, row in (("white", w), ("autocorrelated", a))
+              if not has_flattened(row)]
     if rising:
         return ("Too few episodes to judge the final performance: the curves have not "
                 f"flattened. Change over the last 20 % of episodes: {'; '.join(rising)} "

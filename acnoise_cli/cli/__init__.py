@@ -85,6 +85,14 @@ def reproduce_cmd(
     name: Annotated[str | None, typer.Option(
         help="The figure's directory under results_dir (default: FIGURE), to keep figures "
              "of other settings beside it")] = None,
+    until_flat: Annotated[str | None, typer.Option(
+        "--until-flat", help="One panel: run it again with twice the episodes, going on "
+                             "from the last run's end, until these arms' curves have "
+                             "flattened by summary.md's rule: all, or arms joined by commas",
+        show_default=False)] = None,
+    max_episodes: Annotated[int | None, typer.Option(
+        help="With --until-flat: the most episodes per seed a round may have (default: 8× "
+             "the first round's)", show_default=False)] = None,
 ) -> None:
     """Reproduce the paper's Fig. 3: train each panel's arms, then draw and judge them.
 
@@ -110,16 +118,26 @@ def reproduce_cmd(
     * `acnoise reproduce fig3a algo.density=conditional --name fig3a-conditional` — learning
       that knows its noise, beside results/fig3a (`acnoise compare` the two)
 
+    * `acnoise reproduce fig3a profile=paper episodes=300 --until-flat white` — 300, 600,
+      1200, … episodes until the white arm's curve is flat (at most 2400)
+
     * `acnoise reproduce --list` (with overrides: the algorithm and density they give)
     """
-    from acnoise_cli.cli.reproduce import list_figures, reproduce
+    from acnoise_cli.cli.reproduce import list_figures, reproduce, reproduce_until_flat
 
     if list_ or figure is None:
         # `--list key=value`: the first override lands in the FIGURE argument's place.
         given = [figure] if figure is not None and "=" in figure else []
         typer.echo(list_figures(given + list(overrides or [])))
         return
-    for path in reproduce(figure, list(overrides or []), workers, _train_job, name):
+    if max_episodes is not None and until_flat is None:
+        raise UserError(f"--max-episodes {max_episodes}: only with --until-flat")
+    if until_flat is None:
+        paths = reproduce(figure, list(overrides or []), workers, _train_job, name)
+    else:
+        paths = reproduce_until_flat(figure, list(overrides or []), workers, _train_job, name,
+                                     until_flat, max_episodes)
+    for path in paths:
         typer.echo(str(path))
 
 

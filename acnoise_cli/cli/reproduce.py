@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
-from acnoise_cli.analysis.fig3 import learner_text, render
+import pandas as pd
+
+from acnoise_cli.analysis.fig3 import learner_text, not_flat, render
 from acnoise_cli.cli.console import console, parallel_progress
 from acnoise_cli.config.compose import compose_config, group_options
 from acnoise_cli.config.effective import progress_interval
@@ -93,3 +96,68 @@ def reproduce(target: str, overrides: list[str], workers: int | None, arm_job,
         layout.setdefault(panel, {})[arm] = {"path": str(spec.store.path), "seeds": spec.seeds}
     write_manifest(out_dir, target, layout, missing, top.curve_statistic, top.curve_x)
     return render(out_dir)
+
+
+def reproduce_until_flat(target: str, overrides: list[str], workers: int | None, arm_job,
+                         name: str | None, arms: str, max_episodes: int | None) -> list[Path]:
+    """`reproduce` one panel, then again with twice the episodes, each run going on from the
+    last one's end, until the curves of `arms` ('all', or names joined by commas) have
+    flattened by the rule summary.md judges final return by, or the next round would pass
+    max_episodes (default: 8 × the first round's). Returns the last round's paths."""
+    names = panel_names(target)
+    if len(names) != 1:
+        raise UserError(f"--until-flat judges one panel's curves, and {target} has "
+                        f"{len(names)}: give one of {', '.join(names)}")
+    panel = build_panel(names[0], overrides)  # validates before any training
+    judged = judged_arms(arms, list(panel.arms))
+    start = max(spec.episodes for spec in panel.arms.values())
+    cap = 8 * start if max_episodes is None else max_episodes
+    if cap < start:
+        raise UserError(f"--max-episodes {cap}: fewer than the first round's {start} "
+                        f"episodes per seed; give at least {start}")
+    paths: list[Path] = []
+
+    def run_round(episodes: int) -> pd.DataFrame:
+        paths[:] = reproduce(target, [*overrides, f"episodes={episodes}"], workers, arm_job,
+                             name)
+        return pd.read_csv(next(p for p in paths if p.name == "summary.csv"))
+
+    grow_until_flat(run_round, start, cap, judged, lambda line: console.print(
+        f"{target}: {line}", highlight=False, soft_wrap=True))
+    return paths
+
+
+def judged_arms(arms: str, valid: list[str]) -> list[str]:
+    """'all' → every arm of the panel; 'white,autocorrelated' → those, each checked."""
+    chosen = valid if arms == "all" else [a.strip() for a in arms.split(",")]
+    unknown = [a for a in chosen if a not in valid]
+    if unknown or not chosen:
+        raise UserError(f"--until-flat {arms!r}: valid: all, or arms of this panel joined "
+                        f"by commas ({', '.join(valid)})")
+    return chosen
+
+
+def grow_until_flat(run_round: Callable[[int], pd.DataFrame], start: int, cap: int,
+                    arms: list[str], say: Callable[[str], None]) -> int:
+    """Run rounds of start, 2 × start, … episodes per seed while some arm of `arms` still
+    rises, and the next round stays within cap. Returns the last round's episodes."""
+    episodes = start
+    while True:
+        table = run_round(episodes)
+        seeds = table.set_index("arm")["n_seeds"] if not table.empty else pd.Series()
+        lost = [a for a in arms if not seeds.get(a, 0)]
+        if lost:  # more episodes cannot give an arm without a finished seed a curve
+            say(f"stopped at {episodes} episodes per seed: no finished seed in "
+                f"{', '.join(lost)}")
+            return episodes
+        reasons = not_flat(table, arms)
+        if not reasons:
+            say(f"{', '.join(arms)} flat at {episodes} episodes per seed")
+            return episodes
+        if 2 * episodes > cap:
+            say(f"not flat at {episodes} episodes per seed, and {2 * episodes} would pass "
+                f"--max-episodes {cap}: {'; '.join(reasons)}")
+            return episodes
+        say(f"not flat at {episodes} episodes per seed ({'; '.join(reasons)}); going on "
+            f"to {2 * episodes}")
+        episodes *= 2
