@@ -289,15 +289,13 @@ def rise_text(name: str, row) -> str:
 
 
 def not_flat(table: pd.DataFrame, arms: list[str]) -> list[str]:
-    """Of `arms`, why each that has not flattened by summary.md's rule has not (its late
-    change, too few episodes, or no finished seed); empty when all have."""
-    rows = table.set_index("arm") if not table.empty else pd.DataFrame()
+    """Of `arms` (each with a finished seed in `table`), why each that has not flattened by
+    summary.md's rule has not (its late change, or too few episodes); empty when all have."""
+    rows = table.set_index("arm")
     reasons = []
     for arm in arms:
-        row = rows.loc[arm] if arm in rows.index else None
-        if row is None or not row.get("n_seeds", 0):
-            reasons.append(f"{arm}: no finished seed")
-        elif int(row["episodes"]) < MIN_EPISODES_TO_JUDGE:
+        row = rows.loc[arm]
+        if int(row["episodes"]) < MIN_EPISODES_TO_JUDGE:
             reasons.append(f"{arm}: {int(row['episodes'])} episodes per seed, fewer than "
                            f"the {MIN_EPISODES_TO_JUDGE} a flat curve is judged on")
         elif not has_flattened(row):

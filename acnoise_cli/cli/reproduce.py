@@ -131,7 +131,7 @@ def judged_arms(arms: str, valid: list[str]) -> list[str]:
     """'all' → every arm of the panel; 'white,autocorrelated' → those, each checked."""
     chosen = valid if arms == "all" else [a.strip() for a in arms.split(",")]
     unknown = [a for a in chosen if a not in valid]
-    if unknown or not chosen:
+    if unknown:
         raise UserError(f"--until-flat {arms!r}: valid: all, or arms of this panel joined "
                         f"by commas ({', '.join(valid)})")
     return chosen
