@@ -48,10 +48,11 @@ def test_the_state_filter_moves_as_the_process_does(kind, params):
     assert np.std(zetas) == pytest.approx(noise.fresh_std(), rel=0.08)
 
 
-def conditional_agent(kind, params, steps=80, **options):
+def conditional_agent(kind, params, steps=80, moved=0.2, **options):
     """A conditional ACER agent whose memory holds `steps` steps of random states under
     `kind` noise (episodes end now and then, as the noise restarts), and whose policy has
-    moved on since. Returns (agent, noise filter)."""
+    moved on since (by N(0, moved²) per weight; 0: on-policy). Returns (agent, noise
+    filter)."""
     rng = np.random.default_rng(3)
     noise = process(kind, params)
     view = NoiseConditioning(noise)
@@ -73,8 +74,8 @@ def conditional_agent(kind, params, steps=80, **options):
             noise.reset(done)
             agent.start_episodes(done)
     blind = agent.nets.params == 0  # the heads' zero blocks and the actor's state weights
-    moved = 0.2 * torch.randn(agent.nets.params.shape, generator=torch.Generator().manual_seed(4))
-    agent.nets.params += moved * ~blind
+    shift = moved * torch.randn(agent.nets.params.shape, generator=torch.Generator().manual_seed(4))
+    agent.nets.params += shift * ~blind
     return agent, noise.state_filter()
 
 
@@ -447,18 +448,81 @@ def test_acers_history_score_moves_g_before_the_window_through_its_start_state(k
     torch.testing.assert_close(direction, grad, rtol=1e-4, atol=1e-6)
 
 
-def test_acers_history_score_is_refused_under_a_moving_average():
-    with pytest.raises(ValueError, match="score=history: ACER has it for ar1 and ou"):
-        conditional_agent("moving_average", {"M": 3}, score="history")
+def episode_start(mem, k, i):
+    """Ring position of the first step of the episode that step i of agent k is in (the
+    memory has not wrapped)."""
+    last = mem.episode_last[k]
+    return int(np.flatnonzero(last == last[i])[0])
 
 
-@pytest.mark.parametrize("policy", [["policy=ar1"], ["policy=ou"]])
+@pytest.mark.parametrize(("kind", "params"), [NOISES[0], NOISES[1]])
+def test_acers_history_score_under_a_moving_average_is_the_gradient_given_the_episode(
+        kind, params):
+    """ACER, score=history, MA(M), on-policy: the hand-written direction (the stored trace
+    C·Z times the current W2) against autograd of D·(log π(a_i | the episode) + V), the
+    start state recovered from its episode's start under θ, step by step."""
+    agent, f = conditional_agent(kind, params, bound_penalty=0.0, score="history", moved=0.0)
+    win = agent.draw_windows()
+    D, conditioned = agent._correction_terms(win)
+    assert conditioned.pathwise is None
+    direction = agent.ascent(win, D, conditioned).clone()
+    params_ = agent.nets.params.clone().requires_grad_(True)
+    nets = autograd_nets(agent, params_)
+    mem, cols = agent.mem, agent.mem.columns
+    A, B, C = (torch.as_tensor(np.asarray(m), dtype=torch.float64) for m in (f.A, f.B, f.C))
+    objective, back = 0.0, 0
+    for k in range(agent.n_agents):
+        for n in range(win.start.shape[1]):
+            i = int(win.start[k, n])
+            first = episode_start(mem, k, i)
+            rows = mem.steps[k, first:i + 1].double()
+            x = rows[:, cols["x"]]
+            z = x[0, ENV_DIM:-1].reshape(f.size, ACTION_DIM) * f.scale  # given, whatever θ
+            g, v = nets(x[None].float().expand(agent.n_agents, -1, -1))
+            for u in range(i + 1 - first):
+                own = rows[u, cols["action"]]  # a_u less C·z_u as recorded
+                recorded = x[u, ENV_DIM:-1].reshape(f.size, ACTION_DIM) * f.scale
+                zeta = own + C @ recorded - g[k, u].double() - C @ z
+                z = A @ z + torch.outer(B, zeta)
+            back += i - first
+            log_density = -0.5 * agent._inv_var * (zeta ** 2).sum()
+            objective = objective + D[k, n] * (log_density + v[k, -1]) / win.start.shape[1]
+    assert back > 100  # windows far into their episodes, where C·Z reaches back
+    (grad,) = torch.autograd.grad(objective, params_)
+    # The actor's weights from the noise state never move (step size 0): the trace leaves
+    # them out.
+    moving = torch.as_tensor(~agent._weights_from_last_inputs(f.size * ACTION_DIM))
+    torch.testing.assert_close(direction[:, moving], grad[:, moving], rtol=1e-4, atol=1e-6)
+
+
+@pytest.mark.parametrize("policy", [["policy=ar1"], ["policy=ou"],
+                                    ["policy=autocorrelated", "policy.M=3"]])
 def test_acer_trains_under_the_history_score(policy):
     out = trained("acer", "conditional", [*policy, "algo.score=history"])
     assert out.status == ["finished", "finished"]
     assert all(len(r) == 3 and np.isfinite(r).all() for r in out.returns)
     assert out.returns != trained("acer", "conditional", [*policy, "algo.score=state"]).returns
-    assert out.returns == trained("acer", "conditional", policy).returns  # auto: history here
+    # auto: history under AR(1) and OU, the state score under a moving average
+    auto = trained("acer", "conditional", policy).returns
+    assert (out.returns == auto) == (policy != ["policy=autocorrelated", "policy.M=3"])
+
+
+ACER_MA_HISTORY = ["algo=acer", "dt=0.1", "algo.memory=500", "algo.learning_starts=50",
+                   "algo.batch_windows=8", "algo.density=conditional", "algo.score=history",
+                   "policy=autocorrelated", "policy.M=3"]
+
+
+def test_acers_history_score_under_a_moving_average_is_batch_invariant():
+    spec = resolve(compose_config(ACER_MA_HISTORY))
+    batch = run_batch(spec, list(range(6)), episodes=2)
+    alone = run_batch(spec, [5], episodes=2)
+    assert batch.returns[5] == alone.returns[0] and batch.returns[4] != batch.returns[5]
+
+
+def test_resume_with_acers_history_score_under_a_moving_average_is_bit_identical(
+        assert_resume_is_bit_identical):
+    """Mid-episode: the checkpoint carries the agents' trace state and every stored C·Z."""
+    assert_resume_is_bit_identical(ACER_MA_HISTORY, steps=120)
 
 
 @pytest.mark.parametrize(("kind", "params"), NOISES)

@@ -113,11 +113,14 @@ def test_under_the_conditional_density_the_policy_mean_does_not_drift(noise):
     assert_no_drift(drift(steps=1500, epsilon=0.1, density="conditional", **NOISES[noise]))
 
 
-def test_acers_history_score_under_ar1_noise_does_not_drift():
-    """score=history moves g(s_{i−1}) through the window start's re-estimated state; with
-    V ≡ 0 that push is the only change from the state score, so it must add no drift."""
+@pytest.mark.parametrize("noise", list(NOISES))
+def test_acers_history_score_does_not_drift(noise):
+    """score=history moves g before the window's start: through its re-estimated state
+    (AR(1)), or through the stored trace C·Z (a moving average, which here reaches back
+    1500 steps: the task never ends an episode). With V ≡ 0 that push is the only change
+    from the state score, so it must add no drift."""
     assert_no_drift(drift(steps=1500, epsilon=0.1, density="conditional", score="history",
-                          **NOISES["AR(1)"]))
+                          **NOISES[noise]))
 
 
 @pytest.mark.parametrize("noise", ["MA(10)", "AR(1)"])

@@ -37,6 +37,7 @@ import numpy as np
 import torch
 
 from acnoise_cli.algos.acer_conditional import ConditionalDensity
+from acnoise_cli.algos.acer_trace import HistoryTrace
 from acnoise_cli.algos.mlp import Layout, init_params
 from acnoise_cli.algos.replay import ReplayMemory, Windows
 from acnoise_cli.algos.torch_nets import Adam, TorchNets, keep_freed_memory, resolve_device
@@ -93,8 +94,9 @@ class BatchedACER(ConditionalDensity):
         inputs show, for the conditional density (all three set by the trainer for
         `algo.density=conditional`, `algos.conditioning`); pathwise=False leaves out the
         conditional density's pathwise term (an ablation, docs/conditional.md);
-        score=history scores a window's start given the episode so far (AR(1) and OU only):
-        through its re-estimated start state, with no pathwise term."""
+        score=history scores a window's start given the episode so far, with no pathwise
+        term: under AR(1) and OU noise through its re-estimated start state, under a moving
+        average through the trace C·Z stored with the step (`acer_trace`)."""
         if setup.actor_lr is None or setup.critic_lr is None:
             raise ValueError("acer needs actor_lr and critic_lr (the task gives none)")
         _validate(memory, window, batch_windows, updates_per_step, truncation, truncation_kind,
@@ -117,15 +119,18 @@ class BatchedACER(ConditionalDensity):
         require(isinstance(pathwise, bool), f"pathwise={pathwise!r}: expected true or false")
         require(score in _SCORES, f"score={score!r} is invalid; valid: {', '.join(_SCORES)}")
         self._history = score == "history" and self._filter is not None
-        require(not self._history or self._restart,
-                "score=history: ACER has it for ar1 and ou noise; under a moving average each "
-                "window would need ∂g/∂θ back to its episode's start (docs/conditional.md)")
         self._with_pathwise = pathwise and not self._history
-        # ∂ζ_i/∂g(s_{i−1}) where a window does not start its episode (score=history)
-        self._history_gain = float(self._filter.C @ self._filter.B) if self._history else 0.0
+        # ∂ζ_i/∂g(s_{i−1}) where a window does not start its episode (score=history, AR(1)
+        # and OU); under a moving average the trace C·Z that each step stores (acer_trace).
+        restart = self._history and self._restart
+        self._history_gain = float(self._filter.C @ self._filter.B) if restart else 0.0
+        self._trace = HistoryTrace(self._filter, self.n_agents, obs_dim, hidden,
+                                   critic_only_inputs, self.device) \
+            if self._history and not restart else None
         self._state_inputs = slice(obs_dim - critic_only_inputs, obs_dim)
         self.mem = ReplayMemory(self.n_agents, memory, obs_dim, action_dim, self.device,
-                                keep_means=self._filter is not None)
+                                keep_means=self._filter is not None,
+                                trace_width=0 if self._trace is None else self._trace.width)
         self._adam = Adam(self.nets.params.shape, self.device) if optimizer == "adam" else None
         sigma = setup.sigma if density_sigma is None else density_sigma
         self._inv_var = 1.0 / sigma**2 if sigma > 0 else 0.0
@@ -138,7 +143,7 @@ class BatchedACER(ConditionalDensity):
         self._rate, self._credit = float(updates_per_step), 0.0
         self._starts, self._warmup = int(learning_starts), int(actor_warmup_steps)
         self.updates = 0
-        self._obs = self._mean = None
+        self._obs = self._mean = self._hidden = None
 
     def _step_sizes(self, critic_only_inputs: int) -> tuple[torch.Tensor, torch.Tensor]:
         """Per-weight step sizes: of every weight, and of the critic's alone (the actor's 0).
@@ -180,7 +185,8 @@ class BatchedACER(ConditionalDensity):
     def act(self, obs: np.ndarray, noise: np.ndarray) -> np.ndarray:
         """Actions g(s) + ξ for every agent: obs (B, obs_dim), noise (B, action_dim)."""
         self._obs = self._input(obs)
-        self._mean = self.nets.forward(self._obs[:, None])[0][:, 0]
+        self._mean, _, hidden = self.nets.forward(self._obs[:, None])
+        self._mean, self._hidden = self._mean[:, 0], hidden[:, 0, :self.nets.layout.n_hidden]
         return self._mean.cpu().double().numpy() + noise
 
     def learn(self, action: np.ndarray, reward: np.ndarray, next_obs: np.ndarray,
@@ -190,7 +196,8 @@ class BatchedACER(ConditionalDensity):
         term = torch.as_tensor(np.asarray(terminated), device=self.device)
         v = self.nets.forward(torch.stack([self._obs, nxt], dim=1))[1]
         td = r + self.setup.gamma * torch.where(term, 0.0, v[:, 1]) - v[:, 0]
-        self.mem.add(self._obs, self._tensor(action), self._mean, r, term, nxt)
+        trace = None if self._trace is None else self._trace.record(self._obs, self._hidden)
+        self.mem.add(self._obs, self._tensor(action), self._mean, r, term, nxt, trace)
         self._credit += self._rate
         while self._credit >= 1.0:
             self._credit -= 1.0
@@ -202,6 +209,8 @@ class BatchedACER(ConditionalDensity):
         """The last stored step of these agents ended an episode: windows stop there."""
         if self.mem.stored:
             self.mem.end_episodes(mask)
+        if self._trace is not None:
+            self._trace.clear(mask)
 
     # --- the update ---------------------------------------------------------------------
 
@@ -298,15 +307,21 @@ class BatchedACER(ConditionalDensity):
             x, hidden = torch.cat([x, push.before.x], 1), torch.cat([hidden, push.before.hidden], 1)
             du, weight = torch.cat([du, push.before.du], 1), torch.cat(
                 [weight, torch.zeros_like(weight)], 1)
-        return self.nets.direction(x, hidden, du, weight)
+        direction = self.nets.direction(x, hidden, du, weight)
+        if self._trace is None:
+            return direction
+        # score=history under a moving average: g before the start, through the stored C·Z
+        return self.nets.add_along_trace(self.mem.gather(win.start, trace=True),
+                                         self._trace.rows, push.score)
 
     def actor_pushes(self, win: Windows, D: torch.Tensor,
                      conditioned: SimpleNamespace | None = None) -> SimpleNamespace:
         """The parts of `ascent`'s push on g at each window start (B, n, out), each ÷ n:
         `score` (D times the score), `pathwise` and the bound `penalty` (None where there
         is none); with the starts' inputs `x0`, hidden units and the critic's `weight` D/n,
-        as `nets.direction` takes them; and under score=history `before`, the push on g at
-        the step before each start (`_history_push`; else None)."""
+        as `nets.direction` takes them; and under score=history with AR(1) or OU noise
+        `before`, the push on g at the step before each start (`_history_push`; else None;
+        under a moving average `ascent` adds the stored trace's part)."""
         steps = self.mem.gather(win.start)
         x0, action0 = self.mem.field(steps, "x").contiguous(), self.mem.field(steps, "action")
         start = None if conditioned is None else conditioned.start
@@ -324,9 +339,9 @@ class BatchedACER(ConditionalDensity):
             excess = torch.relu(g.abs() - self._bound) * torch.sign(g)
             penalty = (2 * self._penalty / D.shape[1]) * excess
         score = weight[..., None] * innovation * self._inv_var
+        before = self._history_push(win, score) if self._history_gain else None
         return SimpleNamespace(x0=x0, hidden=hidden, weight=weight, pathwise=pathwise,
-                               score=score, penalty=penalty,
-                               before=self._history_push(win, score) if self._history else None)
+                               score=score, penalty=penalty, before=before)
 
     def _history_push(self, win: Windows, score: torch.Tensor) -> SimpleNamespace:
         """score=history: the push on g(s_{i−1}) of the start's score given the episode, the
@@ -348,6 +363,8 @@ class BatchedACER(ConditionalDensity):
             arrays["adam_m"] = self._adam.m.cpu().numpy().copy()
             arrays["adam_v"] = self._adam.v.cpu().numpy().copy()
             plain["adam_t"] = self._adam.t
+        if self._trace is not None:
+            arrays["history_trace"] = self._trace.state.cpu().numpy().copy()
         plain.update(credit=self._credit, updates=self.updates,
                      rngs=[rng.bit_generator.state for rng in self._rngs])
         return arrays, plain
@@ -359,6 +376,8 @@ class BatchedACER(ConditionalDensity):
             self._adam.m.copy_(torch.as_tensor(arrays["adam_m"]))
             self._adam.v.copy_(torch.as_tensor(arrays["adam_v"]))
             self._adam.t = int(plain["adam_t"])
+        if self._trace is not None:
+            self._trace.state.copy_(torch.as_tensor(arrays["history_trace"]))
         self._credit, self.updates = float(plain["credit"]), int(plain["updates"])
         for rng, state in zip(self._rngs, plain["rngs"], strict=True):
             rng.bit_generator.state = state

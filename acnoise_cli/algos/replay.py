@@ -38,11 +38,13 @@ class ReplayMemory:
     """B rings of `capacity` steps: x̃ = [obs, 1] (the networks' input), action, the squared
     distance ‖a − μ‖² to the policy mean it was taken under, reward, terminal (packed in one
     tensor, so one gather fetches a step; optionally μ too), and [next_obs, 1]; plus, per
-    step, the absolute index of its episode's last step."""
+    step, the absolute index of its episode's last step, and optionally a trace row."""
 
     def __init__(self, n_agents: int, capacity: int, obs_dim: int, action_dim: int,
-                 device: torch.device, keep_means: bool = False):
-        """keep_means: also store the policy mean μ itself (a conditional density needs it)."""
+                 device: torch.device, keep_means: bool = False, trace_width: int = 0):
+        """keep_means: also store the policy mean μ itself (a conditional density needs it);
+        trace_width: floats of a per-step trace kept apart from the packed steps (ACER's
+        history score under a moving average), 0 for none."""
         b, cap, i, o = n_agents, capacity, obs_dim, action_dim
         self.columns = {"x": slice(0, i + 1), "action": slice(i + 1, i + 1 + o),
                         "old_sq": i + 1 + o, "reward": i + 2 + o, "terminal": i + 3 + o}
@@ -51,6 +53,7 @@ class ReplayMemory:
         self._keep_means = keep_means
         self.steps = torch.zeros(b, cap, i + 4 + o + o * keep_means, device=device)
         self.next_obs = torch.zeros(b, cap, i + 1, device=device)
+        self.trace = torch.zeros(b, cap, trace_width, device=device) if trace_width else None
         self.episode_last = np.full((b, cap), _OPEN, dtype=np.int64)
         self.episode_first = np.zeros(b, dtype=np.int64)  # absolute index of each episode start
         self.stored = 0  # steps stored since the start (absolute index of the next one)
@@ -62,13 +65,17 @@ class ReplayMemory:
         return min(self.stored, self.capacity)
 
     def add(self, x: torch.Tensor, action: torch.Tensor, mean: torch.Tensor,
-            reward: torch.Tensor, terminal: torch.Tensor, next_x: torch.Tensor) -> None:
-        """Store one step of every agent (each argument (B, ...); x, next_x with their 1)."""
+            reward: torch.Tensor, terminal: torch.Tensor, next_x: torch.Tensor,
+            trace: torch.Tensor | None = None) -> None:
+        """Store one step of every agent (each argument (B, ...); x, next_x with their 1;
+        trace (B, trace_width) where the memory keeps one)."""
         pos = self.stored % self.capacity
         old_sq = ((action - mean) ** 2).sum(dim=1, keepdim=True)
         fields = [x, action, old_sq, reward[:, None], terminal[:, None].float()]
         self.steps[:, pos] = torch.cat(fields + [mean] * self._keep_means, dim=1)
         self.next_obs[:, pos] = next_x
+        if self.trace is not None:
+            self.trace[:, pos] = trace
         self.episode_last[:, pos] = _OPEN
         self.stored += 1
 
@@ -80,9 +87,11 @@ class ReplayMemory:
             self.episode_last[k, np.arange(first, self.stored) % self.capacity] = last
             self.episode_first[k] = self.stored
 
-    def gather(self, pos: torch.Tensor, next_obs: bool = False) -> torch.Tensor:
-        """Packed steps (or [next_obs, 1]) at ring positions pos (B, N): (B, N, width)."""
-        source = self.next_obs if next_obs else self.steps
+    def gather(self, pos: torch.Tensor, next_obs: bool = False, trace: bool = False
+               ) -> torch.Tensor:
+        """Packed steps (or [next_obs, 1], or trace rows) at ring positions pos (B, N):
+        (B, N, width)."""
+        source = self.trace if trace else self.next_obs if next_obs else self.steps
         flat = source.reshape(-1, source.shape[-1])
         return flat.index_select(0, (self._row_base + pos).reshape(-1)).reshape(
             *pos.shape, -1)
@@ -137,11 +146,15 @@ class ReplayMemory:
                   "mem_next_obs": self.next_obs.cpu().numpy().copy(),
                   "mem_episode_last": self.episode_last.copy(),
                   "mem_episode_first": self.episode_first.copy()}
+        if self.trace is not None:
+            arrays["mem_trace"] = self.trace.cpu().numpy().copy()
         return arrays, {"stored": self.stored}
 
     def restore(self, arrays: dict[str, np.ndarray], plain: dict) -> None:
         self.steps.copy_(torch.as_tensor(arrays["mem_steps"]))
         self.next_obs.copy_(torch.as_tensor(arrays["mem_next_obs"]))
+        if self.trace is not None:
+            self.trace.copy_(torch.as_tensor(arrays["mem_trace"]))
         self.episode_last[...] = arrays["mem_episode_last"]
         self.episode_first[...] = arrays["mem_episode_first"]
         self.stored = int(plain["stored"])

@@ -141,6 +141,24 @@ class TorchNets:
         self._d_first.copy_(torch.bmm(x.transpose(1, 2), back))
         return self._direction
 
+    def add_along_trace(self, trace: torch.Tensor, rows: torch.Tensor, du: torch.Tensor
+                        ) -> torch.Tensor:
+        """Adds to `direction`'s last result Σ_n du·C·Z at each start n, from traces (B, n, F)
+        laid out as `acer_trace.HistoryTrace` stores them (features of the [W1; b1] rows
+        `rows`, of the actor's hidden units, and of b2), times the current W2. Elementwise
+        sums: no matmul whose path could depend on the batch."""
+        h, o = self.layout.n_hidden, self.layout.n_out
+        b, n = du.shape[:2]
+        r = len(rows)
+        outer, units, one = trace[..., :r * h], trace[..., r * h:-1], trace[..., -1]
+        w2 = self.heads[:, :h, :o]                                  # (B, H, out)
+        back = (du[:, :, None, :] * w2[:, None]).sum(-1)            # (B, n, H)
+        first = (outer.view(b, n, r, h) * back[:, :, None, :]).sum(1)  # (B, r, H)
+        self._d_first[:, :, :h].index_add_(1, rows, first)
+        self._d_heads[:, :h, :o] += (units[..., None] * du[:, :, None, :]).sum(1)
+        self._d_bias[:, :o] += (one[..., None] * du).sum(1)
+        return self._direction
+
     def flat(self) -> np.ndarray:
         """(B, size) every agent's parameters, as float64."""
         return self.params.cpu().double().numpy()

@@ -28,10 +28,11 @@ density: marginal
 # state's dependence on the mean, as the critic estimates it. false drops it: an ablation,
 # biased (docs/conditional.md); no effect under the marginal density or white noise.
 pathwise: true
-# state: the conditional score given the noise state, with the pathwise term; history (ar1
-# and ou noise only): given the episode so far, through the window start's re-estimated
-# state, no pathwise term (docs/conditional.md). auto: history where ACER has it, else
-# state (why: docs/algorithms.md); `acnoise config` shows which a run gets.
+# state: the conditional score given the noise state, with the pathwise term; history:
+# given the episode so far, no pathwise term (ar1, ou: through the window start's
+# re-estimated state; moving_average: through the trace that each step stores;
+# docs/conditional.md). auto: history under ar1 and ou noise, else state (why:
+# docs/algorithms.md); `acnoise config` shows which a run gets.
 score: auto
 actor_out_init: 0.1      # actor's output weights ~ U(±x/√H); 0: g(s) = 0 at the start
 actor_warmup_steps: 0    # only the critic learns for the first N stored steps (0: none)
