@@ -185,6 +185,26 @@ def test_an_arm_that_waited_for_a_core_is_timed_from_its_own_start(capsys, monke
     assert line == "b: 10/100 episodes, ETA 0:01:30, recent return 2.0"
 
 
+def test_the_plain_eta_follows_the_recent_rate_once_episodes_grow_longer(capsys, monkeypatch):
+    """100 episodes in the first 100 s (a robot that falls at once), then one per 90 s: after
+    RATE_WINDOW_S of the slow ones the rate is theirs alone, 880 left at 90 s each, where
+    the rate since the start would say under 4 hours."""
+    from acnoise_cli.cli import console as console_mod
+
+    now = [0.0]
+    monkeypatch.setattr(console_mod.time, "monotonic", lambda: now[0])
+    assert console_mod.RATE_WINDOW_S == 900.0
+    with console_mod.parallel_progress(["a"], [1000], interval_s=0.0) as on_episodes:
+        on_episodes("a", 0, float("nan"))
+        now[0] = 100.0
+        on_episodes("a", 100, 1.0)
+        for k in range(1, 21):
+            now[0] = 100.0 + 90.0 * k
+            on_episodes("a", 1, 1.0)
+    line = capsys.readouterr().err.splitlines()[-1]
+    assert line == "a: 120/1000 episodes, ETA 22:00:00, recent return 1.0"
+
+
 def test_the_live_bar_counts_a_resumed_pieces_episodes_but_not_in_its_rate(monkeypatch):
     """On a terminal: a second piece of an arm that resumes mid-run adds its checkpoint's
     episodes to the bar, and the rate behind the ETA restarts instead of jumping."""

@@ -113,24 +113,39 @@ def parallel_progress(labels: list[str], totals: list[int], window: int = 20,
         yield on_episodes
 
 
+RATE_WINDOW_S = 900.0  # the plain ETA's rate: over the last 15 minutes, once a run is that long
+
+
 @contextmanager
 def _plain_progress(labels, totals, recent_return, interval_s: float):
     """advance(label, count, reused); prints 'label: done/total episodes, ETA, recent return' lines
     for every label at most every interval_s seconds, and once more at the end.
 
     A label's rate is timed from its first message: from then if that is a start (count 0,
-    a worker beginning the arm, which may have waited for a core), else from the start."""
+    a worker beginning the arm, which may have waited for a core), else from the start; and
+    once it has run longer than RATE_WINDOW_S, over that last stretch only, since episodes
+    can grow much longer as a policy learns (a robot that stops falling)."""
     done, reused_so_far = dict.fromkeys(labels, 0), dict.fromkeys(labels, 0)
     goal = dict(zip(labels, totals, strict=True))
     start = time.monotonic()
     last, began = [start], {}
+    # Per label, (time, episodes trained here) at each report: where the recent rate starts.
+    marks = {label: deque() for label in labels}
+
+    def recent_rate(label: str, now: float) -> float:
+        trained = done[label] - reused_so_far[label]  # found done: no time in this run
+        points = marks[label]
+        points.append((now, trained))
+        while len(points) > 1 and now - points[1][0] >= RATE_WINDOW_S:
+            points.popleft()
+        then, before = points[0] if now - points[0][0] >= RATE_WINDOW_S else \
+            (began.get(label, start), 0)
+        return (trained - before) / (now - then) if now > then else 0.0
 
     def report() -> None:
         now = time.monotonic()
         for label in labels:
-            elapsed = now - began.get(label, start)
-            # Episodes found done (a finished run, a checkpoint) took no time in this run.
-            rate = (done[label] - reused_so_far[label]) / elapsed if elapsed > 0 else 0.0
+            rate = recent_rate(label, now)
             eta = (f"{_clock((goal[label] - done[label]) / rate)}" if rate > 0
                    else "–") if done[label] < goal[label] else "done"
             console.print(f"{label}: {done[label]}/{goal[label]} episodes, ETA {eta}, "
