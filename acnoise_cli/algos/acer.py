@@ -124,8 +124,8 @@ class BatchedACER(ConditionalDensity):
         # and OU); under a moving average the trace C·Z that each step stores (acer_trace).
         restart = self._history and self._restart
         self._history_gain = float(self._filter.C @ self._filter.B) if restart else 0.0
-        self._trace = HistoryTrace(self._filter, self.n_agents, obs_dim, hidden,
-                                   critic_only_inputs, self.device) \
+        self._trace = HistoryTrace(self._filter, self._transition, self.n_agents, obs_dim,
+                                   hidden, critic_only_inputs) \
             if self._history and not restart else None
         self._state_inputs = slice(obs_dim - critic_only_inputs, obs_dim)
         self.mem = ReplayMemory(self.n_agents, memory, obs_dim, action_dim, self.device,

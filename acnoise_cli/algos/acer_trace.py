@@ -34,19 +34,18 @@ from acnoise_cli.core.noise import StateFilter
 class HistoryTrace:
     """Y of B agents, advanced one step per stored step, cleared at an episode's start."""
 
-    def __init__(self, noise_filter: StateFilter, n_agents: int, n_in: int, hidden: int,
-                 critic_only_inputs: int, device: torch.device):
-        """noise_filter with tensor A, B, C on `device`; n_in inputs (the critic-only ones
-        last, which the actor does not read: their weights never move, so the trace
+    def __init__(self, noise_filter: StateFilter, transition: tuple[torch.Tensor, torch.Tensor],
+                 n_agents: int, n_in: int, hidden: int, critic_only_inputs: int):
+        """noise_filter with tensor B, C, and its transition A z = z[source] · coef as the
+        tensors (source, coef), all on the learner's device; n_in inputs (the critic-only
+        ones last, which the actor does not read: their weights never move, so the trace
         leaves them out)."""
-        self._filter, self._hidden = noise_filter, hidden
+        self._filter, (self._source, self._coef) = noise_filter, transition
+        device = self._coef.device
         read = n_in - critic_only_inputs
         # Rows of [W1; b1] the actor reads: its inputs, then the constant 1.
         self.rows = torch.cat([torch.arange(read), torch.tensor([n_in])]).to(device)
         self.width = len(self.rows) * hidden + hidden + 1
-        source, coef = noise_filter.sparse_transition()
-        self._source = torch.as_tensor(np.asarray(source), device=device)
-        self._coef = torch.as_tensor(np.asarray(coef), dtype=torch.float32, device=device)
         self.state = torch.zeros(n_agents, noise_filter.size, self.width, device=device)
 
     def features(self, x: torch.Tensor, hidden: torch.Tensor) -> torch.Tensor:
