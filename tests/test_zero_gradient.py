@@ -118,9 +118,11 @@ def test_acers_history_score_does_not_drift(noise):
     """score=history moves g before the window's start: through its re-estimated state
     (AR(1)), or through the stored trace C·Z (a moving average, which here reaches back
     1500 steps: the task never ends an episode). With V ≡ 0 that push is the only change
-    from the state score, so it must add no drift."""
-    assert_no_drift(drift(steps=1500, epsilon=0.1, density="conditional", score="history",
-                          **NOISES[noise]))
+    from the state score, so it must add no drift. 30 seeds: with the first 10 alone, the
+    MA(3) level's interval only just holds 0 ([−0.0002, +0.146]), too near the edge for a
+    test; with 30 it is [−0.015, +0.073], as the state score's [−0.019, +0.076]."""
+    assert_no_drift(drift(steps=1500, seeds=30, epsilon=0.1, density="conditional",
+                          score="history", **NOISES[noise]))
 
 
 @pytest.mark.parametrize("noise", ["MA(10)", "AR(1)"])
