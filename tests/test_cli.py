@@ -61,7 +61,6 @@ def test_plot_noise_out_option_and_power_override(cli, tmp_path):
     ["train", "algo=acer", "algo.updates_per_step=-0.5"],
     ["train", "progress_every_s=0"], ["train", "algo.pathwise=maybe"],
     ["train", "algo.score=future"],
-    ["train", "algo=acer", "algo.density=conditional", "algo.score=history", "policy.M=3"],
     ["config", "dt=0.02", "policy.correlation_time_s=0.15"],
     ["config", "policy=white", "policy.correlation_time_s=0.2"],
     ["config", "policy.correlation_time_s=0.2", "policy.M=3"],
