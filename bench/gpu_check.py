@@ -5,7 +5,9 @@
 1. Agreement: ACER agents (Half-Cheetah sizes: 17 inputs, 6 actions, Fig. 3a's replay
    settings) are fed the same synthetic steps on the CPU and on the device; after every
    step their weights must agree to float32 tolerance. Seed 4 of a batch of 3 must agree
-   with seed 4 alone on the device too.
+   with seed 4 alone on the device too. Each of `CASES` is checked: the marginal density
+   under white noise, and the conditional density under MA(3) (the state score and the
+   history score, whose stored trace has its own tensors) and AR(1) (the history score).
 2. Speed: replay updates per second at B = 10 on each device, after the memory holds 2000
    steps.
 Without a visible GPU it says so and exits 0: CI and this project's machines are CPU-only.
@@ -21,24 +23,47 @@ import numpy as np
 import torch
 
 from acnoise_cli.algos.acer import BatchedACER
+from acnoise_cli.algos.conditioning import NoiseConditioning
+from acnoise_cli.core.noise import make_noise
 from acnoise_cli.core.timescale import Setup
 
 SETUP = Setup(dt=0.02, gamma=0.99, lam=0.9, sigma=0.5, M=1, actor_lr=1e-4, critic_lr=1e-3)
+OBS, ACTIONS = 17, 6
 
 
-def make(seeds: list[int], device: str) -> BatchedACER:
-    return BatchedACER(17, 6, SETUP, [np.random.default_rng(s) for s in seeds],
-                       action_bound=1.0, learning_starts=100, device=device)
+def conditional(kind: str, score: str, **params) -> dict:
+    """The options `algo.density=conditional` gives ACER under `kind` noise (its state's
+    inputs then come from the synthetic stream like every other input)."""
+    noise = make_noise(kind, SETUP.sigma, (1, ACTIONS), [np.random.default_rng(0)], **params)
+    return {"score": score, **NoiseConditioning(noise).agent_options()}
+
+
+CASES = {
+    "white, marginal": {},
+    "MA(3), conditional, state score": conditional("moving_average", "state", M=3),
+    "MA(3), conditional, history score": conditional("moving_average", "history", M=3),
+    "AR(1), conditional, history score": conditional("ar1", "history", alpha=0.6),
+}
+
+
+def make(seeds: list[int], device: str, options: dict | None = None) -> BatchedACER:
+    """ACER agents on `device`; the memory holds every step fed here (a history trace per
+    step under a moving average makes Fig. 3a's 10⁵ steps cost ~1 GB at B = 3)."""
+    options = {"memory": 10_000, **(options or {})}
+    extra = options.get("critic_only_inputs", 0)
+    return BatchedACER(OBS + extra, ACTIONS, SETUP, [np.random.default_rng(s) for s in seeds],
+                       action_bound=1.0, learning_starts=100, device=device, **options)
 
 
 def feed(agents: list[tuple[BatchedACER, slice]], steps: int, check) -> None:
     """The same synthetic stream to every agent (each takes its rows), check() after each."""
     rng = np.random.default_rng(0)
     n = max(s.stop for _, s in agents)
-    obs = rng.normal(size=(n, 17))
+    width = agents[0][0].nets.layout.n_in
+    obs = rng.normal(size=(n, width))
     for t in range(steps):
-        noise = 0.5 * rng.normal(size=(n, 6))
-        nxt, reward = rng.normal(size=(n, 17)), rng.normal(size=n)
+        noise = 0.5 * rng.normal(size=(n, ACTIONS))
+        nxt, reward = rng.normal(size=(n, width)), rng.normal(size=n)
         for agent, rows in agents:
             action = agent.act(obs[rows], noise[rows])
             agent.learn(action, reward[rows], nxt[rows], np.zeros(rows.stop - rows.start, bool))
@@ -48,8 +73,11 @@ def feed(agents: list[tuple[BatchedACER, slice]], steps: int, check) -> None:
         obs = nxt
 
 
-def agreement(device: str, steps: int) -> float:
-    cpu, gpu, gpu_alone = make([3, 4, 5], "cpu"), make([3, 4, 5], device), make([4], device)
+def agreement(device: str, steps: int, options: dict | None = None) -> float:
+    """The largest weight difference, CPU against `device` and seed 4 in a batch of 3
+    against seed 4 alone on `device`, over `steps` steps of ACER with `options`."""
+    cpu, gpu = make([3, 4, 5], "cpu", options), make([3, 4, 5], device, options)
+    gpu_alone = make([4], device, options)
     worst = [0.0]
 
     def check(t: int) -> None:
@@ -83,13 +111,15 @@ def main() -> int:
     if not torch.cuda.is_available():
         print("no CUDA device is visible to torch: nothing to check here (CPU-only machine)")
         return 0
-    diff = agreement(args.device, args.steps)
     print(f"largest weight difference, CPU vs {args.device} and batch vs alone, over "
-          f"{args.steps} steps: {diff:.2e}")
+          f"{args.steps} steps:")
+    diffs = {name: agreement(args.device, args.steps, options) for name, options in CASES.items()}
+    for name, diff in diffs.items():
+        print(f"  {name}: {diff:.2e}")
     rates = {d: updates_per_second(d) for d in ("cpu", args.device)}
     for d, rate in rates.items():
         print(f"{d}: {rate:,.1f} updates/s at B = 10 (256 windows each)")
-    return 0 if diff < 1e-3 else 1
+    return 0 if max(diffs.values()) < 1e-3 else 1
 
 
 if __name__ == "__main__":

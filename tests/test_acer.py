@@ -287,6 +287,22 @@ def test_cuda_without_a_gpu_is_a_clear_error():
         filled_agent(steps=0, device="cuda")
 
 
+def test_the_gpu_check_runs_here_and_finds_the_cpu_against_itself_bit_for_bit():
+    """bench/gpu_check.py, which only a device machine runs in full: its agreement check on
+    the CPU against the CPU, for every case it covers (the history trace's tensors among
+    them), so the script cannot rot unseen on CPU-only machines."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "bench" / "gpu_check.py"
+    loader = importlib.util.spec_from_file_location("gpu_check", path)
+    gpu_check = importlib.util.module_from_spec(loader)
+    loader.loader.exec_module(gpu_check)
+    assert len(gpu_check.CASES) == 4
+    for options in gpu_check.CASES.values():  # 10 updates past learning_starts
+        assert gpu_check.agreement("cpu", 110, options) == 0.0
+
+
 def trained(overrides: list[str], steps: int):
     from acnoise_cli.train.trainer import BatchTrainer
 
