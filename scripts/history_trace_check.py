@@ -25,23 +25,19 @@ import time
 import numpy as np
 import torch
 
-from acnoise_cli.algos.acer_trace import HistoryTrace
+from acnoise_cli.algos.replay import _OPEN
 from acnoise_cli.config.compose import compose_config
 from acnoise_cli.config.specs import resolve
 from acnoise_cli.experiments.panels import arm_config
 from acnoise_cli.train.trainer import BatchTrainer
 
 STEP_BUCKETS = [(0, 50), (50, 150), (150, 400), (400, 1000)]
-_OPEN = np.iinfo(np.int64).max
 
 
 def fresh_trace(agent, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     """(C·Y_t, φ(s_t)), each (B, T, F), under the current weights along stored inputs x
     (B, T, in + 1) of whole episodes from their first step."""
-    old, hidden_units = agent._trace, agent.nets.layout.n_hidden
-    n_in = agent.nets.layout.n_in
-    trace = HistoryTrace(old._filter, (old._source, old._coef), agent.n_agents, n_in,
-                         hidden_units, n_in - (len(old.rows) - 1))
+    trace, hidden_units = agent._trace.blank(agent.n_agents), agent.nets.layout.n_hidden
     hidden = torch.tanh(torch.bmm(x, agent.nets.first[..., :hidden_units]))
     carried = [trace.record(x[:, t], hidden[:, t]) for t in range(x.shape[1])]
     phi = trace.features(x.flatten(0, 1), hidden.flatten(0, 1)).view(*x.shape[:2], -1)

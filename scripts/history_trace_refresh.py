@@ -14,7 +14,8 @@ episode, before any update: the recursion matches the stored one).
     python scripts/history_trace_refresh.py summary A.json B.json ...
 
 summary: return per 10 episodes, final return (each seed's last 10 % of episodes), and the
-paired differences (seeds by index), 95 % percentile bootstrap CIs (scipy, 10,000 resamples).
+paired differences (seeds by index), 95 % CIs by acnoise's own bootstrap
+(`analysis.aggregate.bootstrap_ci`, as `summary.md` has them).
 """
 from __future__ import annotations
 
@@ -25,9 +26,8 @@ import time
 
 import numpy as np
 import torch
-from scipy.stats import bootstrap
 
-from acnoise_cli.algos.acer_trace import HistoryTrace
+from acnoise_cli.analysis.aggregate import bootstrap_ci
 from acnoise_cli.config.compose import compose_config
 from acnoise_cli.config.specs import resolve
 from acnoise_cli.experiments.panels import arm_config
@@ -35,10 +35,8 @@ from acnoise_cli.train.trainer import BatchTrainer
 
 
 def ci(v) -> str:
-    v = np.asarray(v, float)
-    r = bootstrap((v,), np.mean, confidence_level=0.95, n_resamples=10000,
-                  random_state=np.random.default_rng(0), method="percentile")
-    return f"{v.mean():+.1f} [{r.confidence_interval.low:+.1f}, {r.confidence_interval.high:+.1f}]"
+    est, low, high = bootstrap_ci(np.asarray(v, float)[:, None], "mean", np.random.default_rng(0))
+    return f"{est[0]:+.1f} [{low[0]:+.1f}, {high[0]:+.1f}]"
 
 
 def summary(paths: list[str]) -> None:
@@ -69,16 +67,14 @@ CHECK = os.environ.get("CHECK", "0") == "1"
 def refresh(agent, seconds: list[float]) -> None:
     """Every stored step's C·Y_t recomputed under the current weights (whole aligned
     episodes; the memory has not wrapped)."""
-    mem, old = agent.mem, agent._trace
+    mem = agent.mem
     assert mem.stored % EPISODE == 0 and mem.stored <= mem.capacity, (mem.stored, mem.capacity)
     n, B, H = mem.stored // EPISODE, agent.n_agents, agent.nets.layout.n_hidden
-    n_in = agent.nets.layout.n_in
     start = time.perf_counter()
     with torch.no_grad():
         x = mem.steps[:, :n * EPISODE, mem.columns["x"]].reshape(B * n, EPISODE, -1)
         hidden = torch.tanh(torch.bmm(x, agent.nets.first[..., :H].repeat_interleave(n, dim=0)))
-        trace = HistoryTrace(old._filter, (old._source, old._coef), B * n, n_in, H,
-                             n_in - (len(old.rows) - 1))
+        trace = agent._trace.blank(B * n)
         view = mem.trace[:, :n * EPISODE].view(B, n, EPISODE, -1)
         before = view.clone() if CHECK else None
         for t in range(EPISODE):

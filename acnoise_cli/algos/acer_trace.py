@@ -41,12 +41,18 @@ class HistoryTrace:
         ones last, which the actor does not read: their weights never move, so the trace
         leaves them out)."""
         self._filter, (self._source, self._coef) = noise_filter, transition
+        self._layout = (n_in, hidden, critic_only_inputs)
         device = self._coef.device
         read = n_in - critic_only_inputs
         # Rows of [W1; b1] the actor reads: its inputs, then the constant 1.
         self.rows = torch.cat([torch.arange(read), torch.tensor([n_in])]).to(device)
         self.width = len(self.rows) * hidden + hidden + 1
         self.state = torch.zeros(n_agents, noise_filter.size, self.width, device=device)
+
+    def blank(self, n_agents: int) -> HistoryTrace:
+        """A trace of the same noise and actor for n_agents, each at an episode's start (to run
+        the recursion again along stored steps: scripts/history_trace_check.py)."""
+        return HistoryTrace(self._filter, (self._source, self._coef), n_agents, *self._layout)
 
     def features(self, x: torch.Tensor, hidden: torch.Tensor) -> torch.Tensor:
         """φ (B, F) at inputs x̃ (B, in + 1) and the actor's hidden units (B, H)."""
