@@ -17,8 +17,10 @@ $(STAMP): pyproject.toml constraints.txt
 	$(PY) -m pip install --quiet -c constraints.txt -e '.[test,bench,cluster]'
 	touch $(STAMP)
 
+# One pytest worker per core (pytest-xdist): each test writes only under its own tmp_path,
+# so they run in any order and any process.
 test: $(STAMP)
-	$(VENV)/bin/pytest -q
+	$(VENV)/bin/pytest -q -n auto
 
 test-slow: $(STAMP)
 	$(VENV)/bin/pytest -q -m slow
