@@ -1,6 +1,5 @@
-# The budget `make reproduce` runs: all of Fig. 3 in about twenty minutes on 2 cores (an
-# estimate from its parts' measured times: docs/results.md), so the sizes are set by time,
-# never by a result.
+# The budget `make reproduce` runs: all of Fig. 3 in a quarter of an hour on 2 cores (its
+# measured wall time: docs/results.md), so the sizes are set by time, never by a result.
 # Fig. 3c's Bioloid: its actor starts after the critic's first 20k steps, near episode 150
 # while the robot still falls, so 200 episodes is the least that shows the actor begin.
 # Cart-Pole: where the δ = 0.1 white arm swings up and balances and the δ = 0.01 arm (10×
