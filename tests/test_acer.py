@@ -100,6 +100,16 @@ def test_windows_follow_the_ring_past_its_end():
     assert mem.field(mem.gather(win.pos), "x")[0, :, 0].tolist() == [7, 8, 9, 10]
 
 
+def test_memory_bytes_count_every_ring_at_its_capacity():
+    """A step of obs_dim 3, action_dim 2: x̃ 4, action 2, ‖a − μ‖², reward, terminal (9
+    floats), the mean 2 more, next x̃ 4, a trace row 7; and its episode's last index (int64)."""
+    b, cap = 3, 10
+    plain = ReplayMemory(b, cap, 3, 2, torch.device("cpu"))
+    assert plain.nbytes == b * cap * ((9 + 4) * 4 + 8)
+    full = ReplayMemory(b, cap, 3, 2, torch.device("cpu"), keep_means=True, trace_width=7)
+    assert full.nbytes == b * cap * ((9 + 2 + 4 + 7) * 4 + 8)
+
+
 def test_geometric_lengths_have_the_authors_law():
     """Geometric(1 − λ) on {1, 2, …}: mean 1/(1 − λ), P(G = 1) = 1 − λ (sample CIs, fixed seed)."""
     lam, n = 0.8, 200_000

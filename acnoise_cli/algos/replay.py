@@ -64,6 +64,13 @@ class ReplayMemory:
     def size(self) -> int:
         return min(self.stored, self.capacity)
 
+    @property
+    def nbytes(self) -> int:
+        """Bytes the rings hold, allocated up front: what a run's memory and its checkpoints
+        carry at this capacity."""
+        tensors = [t for t in (self.steps, self.next_obs, self.trace) if t is not None]
+        return sum(t.numel() * t.element_size() for t in tensors) + self.episode_last.nbytes
+
     def add(self, x: torch.Tensor, action: torch.Tensor, mean: torch.Tensor,
             reward: torch.Tensor, terminal: torch.Tensor, next_x: torch.Tensor,
             trace: torch.Tensor | None = None) -> None:
