@@ -18,7 +18,7 @@ from acnoise_cli.config.specs import resolve
 from acnoise_cli.experiments.panels import arm_overrides
 from acnoise_cli.train.trainer import BatchTrainer
 
-SCORES = {"as shipped": [], "history score": ["algo.density=conditional", "algo.score=history"]}
+VARIANTS = {"as shipped": [], "history score": ["algo.density=conditional", "algo.score=history"]}
 
 
 def memory_row(experiment: str, arm: str, seeds: int, overrides: list[str]) -> tuple[int, int]:
@@ -36,7 +36,7 @@ def main() -> None:
     args = parser.parse_args()
     print(f"{'experiment':12s} {'score':14s} {'steps/seed':>10s} {'GB':>7s}")
     for experiment in args.experiments.split(","):
-        for label, overrides in SCORES.items():
+        for label, overrides in VARIANTS.items():
             capacity, nbytes = memory_row(experiment, args.arm, args.seeds, overrides)
             print(f"{experiment:12s} {label:14s} {capacity:10d} {nbytes / 2**30:7.3f}")
 
