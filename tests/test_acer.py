@@ -6,7 +6,7 @@ import pytest
 import torch
 
 from acnoise_cli.algos.acer import BatchedACER
-from acnoise_cli.algos.replay import ReplayMemory, geometric
+from acnoise_cli.algos.replay import ReplayMemory, check_fits, geometric
 from acnoise_cli.config.compose import compose_config
 from acnoise_cli.config.specs import resolve
 from acnoise_cli.core.timescale import Setup
@@ -102,12 +102,24 @@ def test_windows_follow_the_ring_past_its_end():
 
 def test_memory_bytes_count_every_ring_at_its_capacity():
     """A step of obs_dim 3, action_dim 2: x̃ 4, action 2, ‖a − μ‖², reward, terminal (9
-    floats), the mean 2 more, next x̃ 4, a trace row 7; and its episode's last index (int64)."""
+    floats), the mean 2 more, next x̃ 4, a trace row 7; and its episode's last index (int64).
+    What the rings hold is what the check before allocating counts."""
     b, cap = 3, 10
     plain = ReplayMemory(b, cap, 3, 2, torch.device("cpu"))
-    assert plain.nbytes == b * cap * ((9 + 4) * 4 + 8)
+    assert plain.nbytes == b * cap * ((9 + 4) * 4 + 8) == b * cap * plain.step_bytes
     full = ReplayMemory(b, cap, 3, 2, torch.device("cpu"), keep_means=True, trace_width=7)
-    assert full.nbytes == b * cap * ((9 + 2 + 4 + 7) * 4 + 8)
+    assert full.nbytes == b * cap * ((9 + 2 + 4 + 7) * 4 + 8) == b * cap * full.step_bytes
+
+
+def test_a_memory_the_device_cannot_hold_is_refused_naming_the_largest_that_fits(monkeypatch):
+    monkeypatch.setattr("acnoise_cli.algos.replay.device_memory_bytes", lambda device: 10_000)
+    cpu = torch.device("cpu")
+    check_fits(2, 50, 100, cpu)  # 2 × 50 × 100 bytes: exactly the device's
+    with pytest.raises(ValueError, match="memory=51: .* valid here: memory ≤ 50, or fewer"):
+        check_fits(2, 51, 100, cpu)
+    step = ReplayMemory.bytes_per_step(3, 2, False, 0)  # 60 bytes
+    with pytest.raises(ValueError, match=f"valid here: memory ≤ {10_000 // step},"):
+        ReplayMemory(1, 10_000, 3, 2, cpu)  # refused before it is allocated
 
 
 def test_geometric_lengths_have_the_authors_law():

@@ -75,6 +75,19 @@ def test_bad_input_exits_2_with_one_line(cli, args, tmp_path):
     assert not (tmp_path / "r").exists()  # nothing written for bad input
 
 
+def test_an_arm_whose_replay_memory_the_machine_cannot_hold_is_one_line_before_any_write(
+        cli, tmp_path, monkeypatch):
+    """Fig. 3a's autocorrelated arm under the history score stores a trace per step: 3.1 GB
+    for 10 seeds, more than a machine of 1 GiB, where the base config (no trace) fits."""
+    monkeypatch.setattr("acnoise_cli.algos.replay.device_memory_bytes", lambda device: 2**30)
+    code, _, err = cli("train", "experiment=fig3a", "arm=autocorrelated",
+                       "algo.density=conditional", "algo.score=history", "episodes=1",
+                       f"results_dir={tmp_path / 'r'}")
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert "memory=100000: the replay memory of 10 seed(s)" in err and "batch_size" in err
+    assert not (tmp_path / "r").exists()
+
+
 def test_console_script_prints_no_traceback():
     proc = subprocess.run([sys.executable, "-m", "acnoise_cli.cli", "config", "dt=0.07"],
                           capture_output=True, text=True, timeout=120)

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
+from acnoise_cli.algos.torch_nets import device_memory_bytes
+
 _OPEN = np.iinfo(np.int64).max  # episode_last of a step whose episode has not ended yet
 
 
@@ -34,6 +36,20 @@ class Windows:
     continues: torch.Tensor  # (B, n) the step before the start is stored, of the same episode
 
 
+def check_fits(n_agents: int, capacity: int, step_bytes: int, device: torch.device) -> None:
+    """ValueError, naming the largest memory that fits, where `n_agents` rings of `capacity`
+    steps of `step_bytes` each need more than the device's whole memory (a run that cannot
+    be trained there)."""
+    total = device_memory_bytes(device)
+    need = n_agents * capacity * step_bytes
+    if total is not None and need > total:
+        raise ValueError(
+            f"memory={capacity}: the replay memory of {n_agents} seed(s) trained together "
+            f"needs {need / 2**30:.1f} GiB, more than the {total / 2**30:.1f} GiB of this "
+            f"{device.type} device; valid here: memory ≤ {total // (n_agents * step_bytes)}, "
+            "or fewer seeds per batch (batch_size)")
+
+
 class ReplayMemory:
     """B rings of `capacity` steps: x̃ = [obs, 1] (the networks' input), action, the squared
     distance ‖a − μ‖² to the policy mean it was taken under, reward, terminal (packed in one
@@ -46,6 +62,8 @@ class ReplayMemory:
         trace_width: floats of a per-step trace kept apart from the packed steps (ACER's
         history score under a moving average), 0 for none."""
         b, cap, i, o = n_agents, capacity, obs_dim, action_dim
+        self.step_bytes = self.bytes_per_step(i, o, keep_means, trace_width)
+        check_fits(b, cap, self.step_bytes, device)  # before torch.zeros writes every page
         self.columns = {"x": slice(0, i + 1), "action": slice(i + 1, i + 1 + o),
                         "old_sq": i + 1 + o, "reward": i + 2 + o, "terminal": i + 3 + o}
         if keep_means:
@@ -63,6 +81,13 @@ class ReplayMemory:
     @property
     def size(self) -> int:
         return min(self.stored, self.capacity)
+
+    @staticmethod
+    def bytes_per_step(obs_dim: int, action_dim: int, keep_means: bool, trace_width: int) -> int:
+        """Bytes one agent's ring holds per step: the packed step, [next_obs, 1] and the trace
+        row (float32), and its episode's last index (int64)."""
+        floats = (obs_dim + 4 + action_dim * (1 + keep_means)) + (obs_dim + 1) + trace_width
+        return 4 * floats + 8
 
     @property
     def nbytes(self) -> int:

@@ -21,6 +21,7 @@ from __future__ import annotations
 import ctypes
 import ctypes.util
 import functools
+import os
 
 import numpy as np
 import torch
@@ -209,6 +210,17 @@ def keep_freed_memory() -> None:
         M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3
         mallopt(M_MMAP_THRESHOLD, 1 << 25)  # 32 MB: glibc's largest on 64 bits
         mallopt(M_TRIM_THRESHOLD, 1 << 30)
+
+
+def device_memory_bytes(device: torch.device) -> int | None:
+    """The whole memory of `device` in bytes (the machine's RAM for the CPU); None where it
+    cannot be read."""
+    if device.type == "cuda":
+        return torch.cuda.get_device_properties(device).total_memory
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):  # not a POSIX system that reports it
+        return None
 
 
 def resolve_device(name: str) -> torch.device:

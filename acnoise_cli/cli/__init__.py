@@ -55,9 +55,12 @@ def train_cmd(ctx: typer.Context) -> None:
     * `acnoise train -m dt=0.1,0.05,0.02` — a sweep, one configuration per dt
     """
     from acnoise_cli.config.hydra_app import run_under_hydra
-    from acnoise_cli.experiments.panels import plan
+    from acnoise_cli.experiments.panels import arm_config, plan
 
-    run_under_hydra(_train_job, list(ctx.args), prog="acnoise train", validate=plan)
+    args = list(ctx.args)
+    # The arm's own config is checked too (arm=NAME): it can fail where the base one does not.
+    run_under_hydra(_train_job, args, prog="acnoise train",
+                    validate=lambda cfg: plan(arm_config(cfg, args)))
 
 
 def _train_job(cfg) -> None:

@@ -13,6 +13,7 @@ import numpy as np
 
 from acnoise_cli.algos import make_agent
 from acnoise_cli.algos.conditioning import NoiseConditioning, Unconditioned
+from acnoise_cli.algos.replay import check_fits
 from acnoise_cli.core.errors import UserError
 from acnoise_cli.core.noise import make_noise
 from acnoise_cli.core.specs import AlgoSpec, NoiseSpec, RunSpec, TaskSpec
@@ -55,8 +56,16 @@ def _make_agent(algo: AlgoSpec, setup: Setup, env, rngs: list[np.random.Generato
 
 def check_buildable(spec: RunSpec) -> None:
     """Build the run's trainer for one seed: bad dt or algorithm options fail here, before
-    anything is written."""
-    BatchTrainer(spec, spec.seeds[:1], spec.episodes, fused=False)
+    anything is written; so does a replay memory whose batch of seeds the device cannot
+    hold (one seed's is checked as it is built)."""
+    agent = BatchTrainer(spec, spec.seeds[:1], spec.episodes, fused=False).agent
+    mem = getattr(agent, "mem", None)  # the replay learner's (ACER); none on-policy
+    if mem is not None:
+        batch = min(spec.budget.batch_size or len(spec.seeds), len(spec.seeds))
+        try:
+            check_fits(batch, mem.capacity, mem.step_bytes, mem.device)
+        except ValueError as err:
+            raise UserError(f"algo={spec.algo.name}: {err}") from None
 
 
 def _plain(row: dict) -> dict:
