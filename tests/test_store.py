@@ -74,12 +74,15 @@ def test_checkpoints_load_without_pickle(cli, tmp_path):
 
 
 def test_two_processes_on_one_config_do_not_collide(cli, tmp_path):
-    args = [*BASE, "episodes=400", f"results_dir={tmp_path}"]
+    # Far more episodes than the first process can train before it is killed: with 400, it
+    # could finish (and let go of its locks) before the second one looked, on a busy machine.
+    args = [*BASE, "episodes=100000", f"results_dir={tmp_path}"]
     proc = subprocess.Popen([sys.executable, "-m", "acnoise_cli.cli", *args],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 120
     while not list(tmp_path.glob("runs/*/.lock-seed*")) and time.time() < deadline:
         time.sleep(0.01)
+    assert list(tmp_path.glob("runs/*/.lock-seed*")), "the first process took no lock in 120 s"
     code, _, err = cli(*args)
     proc.kill()
     proc.wait()
