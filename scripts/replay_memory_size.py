@@ -22,10 +22,11 @@ VARIANTS = {"as shipped": [], "history score": ["algo.density=conditional", "alg
 
 
 def memory_row(experiment: str, arm: str, seeds: int, overrides: list[str]) -> tuple[int, int]:
-    """(steps per seed the memory holds, bytes of every seed's rings)."""
+    """(steps per seed the memory holds, bytes of `seeds` seeds' rings), from one seed's
+    (each seed's ring is the same size)."""
     cfg = compose_config(arm_overrides(experiment, arm, ["eval_episodes=0", *overrides]))
-    agent = BatchTrainer(resolve(cfg), list(range(seeds)), 1).agent
-    return agent.mem.capacity, agent.mem.nbytes
+    mem = BatchTrainer(resolve(cfg), [0], 1).agent.mem
+    return mem.capacity, seeds * mem.nbytes
 
 
 def main() -> None:
@@ -34,7 +35,7 @@ def main() -> None:
     parser.add_argument("--arm", default="autocorrelated")
     parser.add_argument("--seeds", type=int, default=10)
     args = parser.parse_args()
-    print(f"{'experiment':12s} {'score':14s} {'steps/seed':>10s} {'GB':>7s}")
+    print(f"{'experiment':12s} {'variant':14s} {'steps/seed':>10s} {'GB':>7s}")
     for experiment in args.experiments.split(","):
         for label, overrides in VARIANTS.items():
             capacity, nbytes = memory_row(experiment, args.arm, args.seeds, overrides)
