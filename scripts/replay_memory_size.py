@@ -35,7 +35,7 @@ def main() -> None:
     parser.add_argument("--arm", default="autocorrelated")
     parser.add_argument("--seeds", type=int, default=10)
     args = parser.parse_args()
-    print(f"{'experiment':12s} {'variant':14s} {'steps/seed':>10s} {'GB':>7s}")
+    print(f"{'experiment':12s} {'variant':14s} {'steps/seed':>10s} {'GiB':>7s}")
     for experiment in args.experiments.split(","):
         for label, overrides in VARIANTS.items():
             capacity, nbytes = memory_row(experiment, args.arm, args.seeds, overrides)
