@@ -6,6 +6,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from acnoise_cli.core.errors import UserError
+
 
 def test_reproduce_fig3b_smoke_writes_figure_and_summaries(cli, tmp_path):
     code, out, err = cli("reproduce", "fig3b", "profile=smoke", "seeds=2",
@@ -163,6 +165,39 @@ def test_acer_arms_stay_whole_unless_one_outweighs_a_workers_share():
     split = schedule([cheetah["white"], cart["white"]], workers=4)
     assert [p.seeds for p in split if p.algo.name == "acer"] == [[3, 4, 5, 6], [0, 1, 2],
                                                                 [7, 8, 9]]
+
+
+def test_replay_memories_of_arms_run_at_once_must_fit_together(monkeypatch):
+    """Fig. 3a's two arms: 10 seeds × 100,000 steps × 188 bytes = 188 MB each. A machine of
+    300 MB holds either alone but not both side by side; one worker, or three of which
+    only two run ACER, is judged by what runs at once."""
+    from acnoise_cli.experiments.panels import build_panel
+    from acnoise_cli.experiments.schedule import check_workers_fit
+
+    panel = build_panel("fig3a", ["profile=quick"])
+    jobs = list(panel.arms.values())
+    replay = {j.store.path: panel.replay_bytes[arm] for arm, j in panel.arms.items()}
+    assert set(replay.values()) == {100_000 * (4 * (17 + 4 + 6 + 18) + 8)}
+    monkeypatch.setattr("acnoise_cli.experiments.schedule.device_memory_bytes",
+                        lambda device: 300 * 10**6)
+    with pytest.raises(UserError, match=r"^--workers 2: .* need 0\.4 GiB, more than the "
+                                        r"0\.3 GiB of this cpu device; valid here: "
+                                        r"--workers ≤ 1, or a smaller algo.memory$"):
+        check_workers_fit(jobs, 2, replay)
+    check_workers_fit(jobs, 1, replay)
+    monkeypatch.setattr("acnoise_cli.experiments.schedule.device_memory_bytes",
+                        lambda device: 400 * 10**6)
+    check_workers_fit(jobs, 2, replay)
+
+
+def test_reproduce_refuses_workers_whose_memories_do_not_fit_before_any_write(
+        cli, tmp_path, monkeypatch):
+    monkeypatch.setattr("acnoise_cli.experiments.schedule.device_memory_bytes",
+                        lambda device: 300 * 10**6)
+    code, _, err = cli("reproduce", "fig3a", "--workers", "2", f"results_dir={tmp_path / 'r'}")
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert "--workers 2: the replay memories of the arms trained at once" in err
+    assert not (tmp_path / "r").exists()
 
 
 def test_split_arms_give_the_same_numbers_as_one_process(cli, tmp_path):

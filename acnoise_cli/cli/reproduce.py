@@ -21,6 +21,7 @@ from acnoise_cli.experiments.panels import (
     write_manifest,
 )
 from acnoise_cli.experiments.schedule import (
+    check_workers_fit,
     default_workers,
     run_arms,
     run_arms_with_hydra,
@@ -81,12 +82,17 @@ def reproduce(target: str, overrides: list[str], workers: int | None, arm_job,
     top = panels[0].cfg if panels else compose_config(overrides)
     results_dir = Path(top.results_dir)
     out_dir = results_dir / out_name
+    launched = uses_hydra_launcher(overrides)  # e.g. a SLURM cluster: Hydra runs the arms as jobs
+    n_workers = workers or default_workers(sum(len(j.seeds) for _, _, j in jobs))
+    if not launched:
+        check_workers_fit([j for _, _, j in jobs], n_workers,
+                          {j.store.path: p.replay_bytes[arm] for p in panels
+                           for arm, j in p.arms.items()})
     check_writable(out_dir)  # before any training, not after it
-    if uses_hydra_launcher(overrides):  # e.g. a SLURM cluster: Hydra runs the arms as jobs
+    if launched:
         for panel in panels:
             run_arms_with_hydra(panel, overrides, arm_job)
     else:
-        n_workers = workers or default_workers(sum(len(j.seeds) for _, _, j in jobs))
         with parallel_progress([j.label for _, _, j in jobs],
                                [len(j.seeds) * j.episodes for _, _, j in jobs],
                                interval_s=progress_interval(top)) as progress:

@@ -28,19 +28,26 @@ FIGURES = {"fig3": ("fig3a", "fig3b", "fig3c")}
 
 def plan(cfg: DictConfig) -> RunSpec:
     """Check everything a run needs before anything is written; bad input raises UserError."""
+    return planned(cfg)[0]
+
+
+def planned(cfg: DictConfig) -> tuple[RunSpec, int]:
+    """`plan`, and the bytes one seed's replay memory holds (0 on-policy)."""
     spec = resolve(cfg)
-    check_buildable(spec)
+    replay_bytes = check_buildable(spec)
     check_writable(spec.store.root)
-    return spec
+    return spec, replay_bytes
 
 
 @dataclass(frozen=True)
 class Panel:
-    """One panel: its experiment config and a validated plan per arm."""
+    """One panel: its experiment config, a validated plan per arm, and the bytes one seed's
+    replay memory holds per arm (what the arms run at once must fit together)."""
 
     name: str
     cfg: DictConfig
     arms: dict[str, RunSpec]
+    replay_bytes: dict[str, int]
 
 
 def panel_names(target: str) -> list[str]:
@@ -115,11 +122,12 @@ def build_panel(name: str, overrides: list[str]) -> Panel:
     """
     try:
         cfg = compose_config([f"experiment={name}", *overrides])
-        arms = {arm: plan(compose_config(arm_overrides(name, arm, overrides)))
+        arms = {arm: planned(compose_config(arm_overrides(name, arm, overrides)))
                 for arm in cfg.experiment.arms}
     except UserError as err:
         raise UserError(f"{name}: {err}") from None
-    return Panel(name, cfg, arms)
+    return Panel(name, cfg, {arm: spec for arm, (spec, _) in arms.items()},
+                 {arm: replay for arm, (_, replay) in arms.items()})
 
 
 def write_manifest(out_dir: Path, figure: str, panels: dict[str, dict[str, dict]],

@@ -11,7 +11,10 @@ import multiprocessing as mp
 import os
 import time
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 
+from acnoise_cli.algos.torch_nets import device_memory_bytes, resolve_device
+from acnoise_cli.core.errors import UserError
 from acnoise_cli.core.specs import RunSpec
 from acnoise_cli.train.jobs import split_seeds, train
 
@@ -128,6 +131,32 @@ def _parts(job: RunSpec, share: float) -> int:
     if splits_freely(job):
         return len(job.seeds)
     return round(expected_cost(job) / share) if share else 1
+
+
+def check_workers_fit(jobs: list[RunSpec], workers: int, replay_bytes: dict[Path, int]) -> None:
+    """UserError, naming the most workers that fit, where the replay memories of the
+    `workers` largest pieces, trained at once, need more than their device's whole memory.
+
+    replay_bytes: per arm's store path, the bytes one seed's replay memory holds. Each arm alone
+    was checked as it was planned; this is the check of the arms side by side, which
+    would otherwise end with the OOM killer taking one worker mid-run.
+    """
+    by_device: dict[str, list[int]] = {}
+    for piece in schedule(jobs, workers):
+        batch = min(piece.budget.batch_size or len(piece.seeds), len(piece.seeds))
+        by_device.setdefault(piece.algo.device, []).append(batch * replay_bytes[piece.store.path])
+    for name, sizes in by_device.items():
+        sizes.sort(reverse=True)
+        device = resolve_device(name)
+        total = device_memory_bytes(device)
+        need = sum(sizes[:workers])
+        if total is None or need <= total:
+            continue
+        fit = max([k for k in range(1, workers) if sum(sizes[:k]) <= total], default=1)
+        raise UserError(
+            f"--workers {workers}: the replay memories of the arms trained at once need "
+            f"{need / 2**30:.1f} GiB, more than the {total / 2**30:.1f} GiB of this "
+            f"{device.type} device; valid here: --workers ≤ {fit}, or a smaller algo.memory")
 
 
 def run_arms(jobs: list[RunSpec], workers: int, progress=None) -> None:

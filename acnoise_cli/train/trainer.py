@@ -54,18 +54,21 @@ def _make_agent(algo: AlgoSpec, setup: Setup, env, rngs: list[np.random.Generato
                       **view.agent_options())
 
 
-def check_buildable(spec: RunSpec) -> None:
+def check_buildable(spec: RunSpec) -> int:
     """Build the run's trainer for one seed: bad dt or algorithm options fail here, before
     anything is written; so does a replay memory whose batch of seeds the device cannot
-    hold (one seed's is checked as it is built)."""
+    hold (one seed's is checked as it is built). Returns the bytes one seed's replay
+    memory holds (0 for an on-policy learner), so a caller can check arms run at once."""
     agent = BatchTrainer(spec, spec.seeds[:1], spec.episodes, fused=False).agent
     mem = getattr(agent, "mem", None)  # the replay learner's (ACER); none on-policy
-    if mem is not None:
-        batch = min(spec.budget.batch_size or len(spec.seeds), len(spec.seeds))
-        try:
-            check_fits(batch, mem.capacity, mem.step_bytes, mem.device)
-        except ValueError as err:
-            raise UserError(f"algo={spec.algo.name}: {err}") from None
+    if mem is None:
+        return 0
+    batch = min(spec.budget.batch_size or len(spec.seeds), len(spec.seeds))
+    try:
+        check_fits(batch, mem.capacity, mem.step_bytes, mem.device)
+    except ValueError as err:
+        raise UserError(f"algo={spec.algo.name}: {err}") from None
+    return mem.capacity * mem.step_bytes
 
 
 def _plain(row: dict) -> dict:
