@@ -10,7 +10,13 @@ from acnoise_cli.analysis.aggregate import (
     paired_difference,
     tenth_gain,
 )
-from acnoise_cli.analysis.fig3 import _gain_line, final_verdict
+from acnoise_cli.analysis.fig3 import (
+    _gain_line,
+    _hits_line,
+    final_verdict,
+    hits_by_seed,
+    paired_hits,
+)
 
 
 def rows(white: pd.DataFrame, auto: pd.DataFrame) -> tuple[pd.Series, pd.Series]:
@@ -46,3 +52,26 @@ def test_the_gain_line_names_an_arm_that_declined_and_only_it():
     line = _gain_line(*rows(white, declining))
     assert line.endswith("declined (CI below 0): autocorrelated.") and "white +" in line
     assert _gain_line(*rows(white, white)).endswith("no arm's CI lies below 0.")
+
+
+def _ramps(delays: dict[int, float | None]) -> pd.DataFrame:
+    """Per seed, a return equal to the episode number less its delay (None: always 0)."""
+    e = np.arange(1, 201)
+    return pd.concat([pd.DataFrame({"seed": s, "episode": e, "sim_time_s": e * 1.0,
+                                    "return": 0.0 * e if d is None else e - d})
+                      for s, d in delays.items()], ignore_index=True)
+
+
+def test_episodes_to_threshold_are_paired_over_the_seeds_that_reached_it_in_both_arms():
+    meta = {"threshold": 50.0, "block": 10, "threshold_of": "return"}
+    # Blocks of 10: episodes 51-60 average 55.5, the first ≥ 50; a delay d adds d.
+    white = hits_by_seed(_ramps({0: 0, 1: 0, 2: 0, 3: 0}), meta)
+    auto = hits_by_seed(_ramps({0: 0, 1: 10, 2: 20, 3: None}), meta)
+    assert list(white) == [60.0] * 4 and list(auto[:3]) == [60.0, 70.0, 80.0]
+    assert np.isnan(auto[3])
+    got = paired_hits(auto, white, np.random.default_rng(0))
+    assert got["n_pairs"] == 3 and got["diff"] == 10.0  # seed 3 never reached it
+    assert 0.0 <= got["diff_low"] < 10.0 < got["diff_high"] <= 20.0
+    line = _hits_line(pd.Series({f"hits_{k}": v for k, v in got.items()}))
+    assert line.startswith("Paired difference of episodes to threshold, autocorrelated − "
+                           "white (3 seeds that reached it in both arms): +10 [")

@@ -12,14 +12,14 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from acnoise_cli.analysis.aggregate import (
-    episodes_to_threshold,
-    final_by_seed,
-    paired_difference,
-    seed_matrix,
-    summarize,
+from acnoise_cli.analysis.aggregate import final_by_seed, paired_difference, summarize
+from acnoise_cli.analysis.fig3 import (
+    arm_runs,
+    hits_by_seed,
+    learner,
+    paired_hits,
+    threshold_name,
 )
-from acnoise_cli.analysis.fig3 import arm_runs, learner, threshold_name
 from acnoise_cli.core.errors import UserError
 
 
@@ -31,12 +31,6 @@ def comparable(runs: pd.DataFrame) -> pd.DataFrame:
 def common_episodes(*arms: pd.DataFrame) -> int:
     """The most episodes that every seed of every arm given has reached."""
     return int(min(arm.groupby("seed")["episode"].max().min() for arm in arms))
-
-
-def hits_by_seed(runs: pd.DataFrame, meta: dict) -> pd.Series:
-    """Per seed, the first episode whose block mean reaches the panel's threshold (NaN: never)."""
-    hits = episodes_to_threshold(runs, meta["threshold"], meta["block"], meta["threshold_of"])
-    return pd.Series(hits, index=seed_matrix(runs).columns)
 
 
 def compare_arm(a: pd.DataFrame, b: pd.DataFrame, meta: dict, rng: np.random.Generator
@@ -58,10 +52,7 @@ def compare_arm(a: pd.DataFrame, b: pd.DataFrame, meta: dict, rng: np.random.Gen
     if meta["threshold"] is None:
         return row
     hits = {side: hits_by_seed(runs, meta) for side, runs in (("a", a), ("b", b))}
-    both = hits["a"].dropna().index.intersection(hits["b"].dropna().index)
-    row |= {f"hits_{k}": v for k, v in
-            paired_difference(hits["b"][both], hits["a"][both], rng).items()}
-    return row
+    return row | {f"hits_{k}": v for k, v in paired_hits(hits["b"], hits["a"], rng).items()}
 
 
 def _final_line(arm: str, r: dict) -> str:

@@ -13,11 +13,13 @@ import pandas as pd
 
 from acnoise_cli.analysis.aggregate import (
     bootstrap_ci,
+    episodes_to_threshold,
     final_by_seed,
     final_scores,
     late_rise,
     learning_curve,
     paired_difference,
+    seed_matrix,
     summarize,
     tenth_gain,
 )
@@ -71,7 +73,8 @@ def panel_data(panel: str, arms: dict[str, dict | str], meta: dict, statistic: s
     judge_rng = np.random.default_rng([seed, 2])  # likewise for the verdict's statistics
     gain_rng = np.random.default_rng([seed, 3])  # and for the first-to-last gain's CI
     spin_rng = np.random.default_rng([seed, 4])  # and for the spin cost's
-    curves, rows, finals, temps, spins = {}, [], {}, {}, {}
+    hits_rng = np.random.default_rng([seed, 5])  # and for the episodes to threshold
+    curves, rows, finals, temps, spins, hits = {}, [], {}, {}, {}, {}
     for arm, store in arms.items():
         ok, missing = arm_runs(store)
         bad = set(missing)
@@ -89,6 +92,8 @@ def panel_data(panel: str, arms: dict[str, dict | str], meta: dict, statistic: s
         threshold = float("nan") if meta["threshold"] is None else meta["threshold"]
         summary = summarize(ok, rng, threshold, meta["block"], meta["threshold_of"])
         finals[arm] = final_by_seed(ok)
+        if meta["threshold"] is not None:
+            hits[arm] = hits_by_seed(ok, meta)
         if meta["servo_health"] and ok[TEMPERATURE_PANEL].notna().all():
             curves[arm][TEMPERATURE_PANEL] = learning_curve(
                 ok, rng, block=meta["block"], value=TEMPERATURE_PANEL, statistic=statistic)
@@ -110,7 +115,23 @@ def panel_data(panel: str, arms: dict[str, dict | str], meta: dict, statistic: s
         table = table.assign(**{f"temp_{k}": v for k, v in paired.items()})
     if {"white", "autocorrelated"} <= set(spins):
         table = _with_spin_cost(table, spins, spin_rng)
+    if {"white", "autocorrelated"} <= set(hits):
+        paired = paired_hits(hits["autocorrelated"], hits["white"], hits_rng)
+        table = table.assign(**{f"hits_{k}": v for k, v in paired.items()})
     return curves, table
+
+
+def hits_by_seed(runs: pd.DataFrame, meta: dict) -> pd.Series:
+    """Per seed, the first episode whose block mean reaches the panel's threshold (NaN: never)."""
+    hits = episodes_to_threshold(runs, meta["threshold"], meta["block"], meta["threshold_of"])
+    return pd.Series(hits, index=seed_matrix(runs).columns)
+
+
+def paired_hits(a: pd.Series, b: pd.Series, rng: np.random.Generator) -> dict[str, float]:
+    """Episodes to threshold, a − b, over the seeds that reached it on both sides (a seed
+    that never did has no episode count to pair)."""
+    both = a.dropna().index.intersection(b.dropna().index)
+    return paired_difference(a[both], b[both], rng)
 
 
 def _spins(runs: pd.DataFrame) -> bool:
@@ -222,8 +243,8 @@ def _verdict(table: pd.DataFrame) -> list[str]:
              f"index): {w['diff']:.1f} [{w['diff_low']:.1f}, {w['diff_high']:.1f}].",
              final_verdict(w, a), _gain_line(w, a)]
     lines.append(f"Mean ‖a_t − a_{{t−1}}‖² per step, last 10 %: white "
-                 f"{w['mean_sq_action_increment']:.3g}, autocorrelated "
-                 f"{a['mean_sq_action_increment']:.3g} (smaller: smoother control).")
+                 f"{_with_ci(w, 'mean_sq_action_increment')}, autocorrelated "
+                 f"{_with_ci(a, 'mean_sq_action_increment')} (smaller: smoother control).")
     lines += [_arm_line("White", w), _arm_line("Autocorrelated", a)]
     if "temp_diff" in table and np.isfinite(w["temp_diff"]):
         lines.append(_temperature_line(w, a))
@@ -239,7 +260,23 @@ def _verdict(table: pd.DataFrame) -> list[str]:
                  f"autocorrelated {ea:g} ({int(a['seeds_reaching'])}/{int(a['n_seeds'])}).")
     if np.isfinite(ew) and np.isfinite(ea) and ew > 0:
         lines.append(f"Autocorrelated / white episodes to threshold: {ea / ew:.2f}.")
+    if w.get("hits_n_pairs", 0) > 0:
+        lines.append(_hits_line(w))
     return lines
+
+
+def _hits_line(row) -> str:
+    return (f"Paired difference of episodes to threshold, autocorrelated − white "
+            f"({int(row['hits_n_pairs'])} seeds that reached it in both arms): "
+            f"{row['hits_diff']:+.0f} [{row['hits_diff_low']:+.0f}, {row['hits_diff_high']:+.0f}].")
+
+
+def _with_ci(row, column: str) -> str:
+    """A mean and, where the row has one, its 95 % CI, to three significant digits."""
+    text = f"{row[column]:#.3g}"  # '#': 0.100, not 0.1, beside 0.102
+    low, high = row.get(f"{column}_low", np.nan), row.get(f"{column}_high", np.nan)
+    return text + (f" [{low:#.3g}, {high:#.3g}]" if np.isfinite(low) and np.isfinite(high)
+                   else "")
 
 
 def _gain_line(w, a) -> str:
