@@ -137,9 +137,10 @@ def check_workers_fit(jobs: list[RunSpec], workers: int, replay_bytes: dict[Path
     """UserError, naming the most workers that fit, where the replay memories of the
     `workers` largest pieces, trained at once, need more than their device's whole memory.
 
-    replay_bytes: per arm's store path, the bytes one seed's replay memory holds. Each arm alone
-    was checked as it was planned; this is the check of the arms side by side, which
-    would otherwise end with the OOM killer taking one worker mid-run.
+    replay_bytes: per arm's store path, the bytes one seed's replay memory holds. Each arm
+    alone was checked as it was planned; this checks the arms side by side, which would
+    otherwise end with the OOM killer taking one worker mid-run. Which pieces overlap
+    depends on when each ends, so the largest `workers` of them are assumed to.
     """
     by_device: dict[str, list[int]] = {}
     for piece in schedule(jobs, workers):
