@@ -49,7 +49,7 @@ def test_reproduce_under_both_densities_then_compare(cli, tmp_path):
     """The flow of docs/running.md: the white arm is trained once and compares equal to
     itself; the noisy arm is trained under each density."""
     for extra in ([], ["algo.density=conditional", "--name", "fig3b-conditional"]):
-        code, _, err = cli("reproduce", "fig3b", "profile=smoke", "seeds=2",
+        code, _, err = cli("reproduce", "fig3b", "profile=smoke", "seeds=2", "--workers", "1",
                            f"results_dir={tmp_path}", *extra)
         assert code == 0, err
     assert len(list((tmp_path / "runs").iterdir())) == 3  # white once, autocorrelated twice

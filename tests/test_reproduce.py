@@ -10,7 +10,7 @@ from acnoise_cli.core.errors import UserError
 
 
 def test_reproduce_fig3b_smoke_writes_figure_and_summaries(cli, tmp_path):
-    code, out, err = cli("reproduce", "fig3b", "profile=smoke", "seeds=2",
+    code, out, err = cli("reproduce", "fig3b", "profile=smoke", "seeds=2", "--workers", "1",
                          f"results_dir={tmp_path}")
     assert code == 0, err
     out_dir = tmp_path / "fig3b"
@@ -53,7 +53,7 @@ def test_reproduce_fig3b_smoke_writes_figure_and_summaries(cli, tmp_path):
 def test_reproduce_summarises_only_the_seeds_asked_for(cli, tmp_path):
     """The store keeps both seeds of an earlier run; a later seeds=1 judges seed 0 alone."""
     for seeds in ("seeds=2", "seeds=1"):
-        code, _, err = cli("reproduce", "fig3b", "profile=smoke", seeds,
+        code, _, err = cli("reproduce", "fig3b", "profile=smoke", seeds, "--workers", "1",
                            f"results_dir={tmp_path}")
         assert code == 0, err
     summary = pd.read_csv(tmp_path / "fig3b" / "summary.csv")
@@ -129,7 +129,8 @@ def test_unknown_arm_is_a_clear_error(cli, tmp_path):
 
 
 def test_plot_redraws_with_iqm_over_simulated_time(cli, tmp_path):
-    assert cli("reproduce", "fig3b", "profile=smoke", "seeds=2", f"results_dir={tmp_path}")[0] == 0
+    assert cli("reproduce", "fig3b", "profile=smoke", "seeds=2", "--workers", "1",
+               f"results_dir={tmp_path}")[0] == 0
     code, _, err = cli("plot", str(tmp_path / "fig3b"), "--statistic", "iqm", "--x", "sim_time_s")
     assert code == 0, err
     code, _, err = cli("plot", str(tmp_path / "fig3b"), "--statistic", "median")

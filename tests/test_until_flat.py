@@ -60,8 +60,8 @@ def test_too_few_episodes_are_never_flat_and_a_lost_arm_stops_the_rounds():
 
 
 def test_reproduce_until_flat_grows_the_run_in_the_store(cli, tmp_path):
-    code, _, err = cli("reproduce", "fig3b", "profile=smoke", "seeds=2", "--until-flat",
-                       "white", "--max-episodes", "6", f"results_dir={tmp_path}")
+    code, _, err = cli("reproduce", "fig3b", "profile=smoke", "seeds=2", "--workers", "1",
+                       "--until-flat", "white", "--max-episodes", "6", f"results_dir={tmp_path}")
     assert code == 0, err
     summary = pd.read_csv(tmp_path / "fig3b" / "summary.csv")
     assert (summary["episodes"] == 6).all()
