@@ -170,8 +170,8 @@ def test_acer_arms_stay_whole_unless_one_outweighs_a_workers_share():
 
 def test_replay_memories_of_arms_run_at_once_must_fit_together(monkeypatch):
     """Fig. 3a's two arms: 10 seeds × 100,000 steps × 188 bytes = 188 MB each. A machine of
-    300 MB holds either alone but not both side by side; one worker, or three of which
-    only two run ACER, is judged by what runs at once."""
+    300 MB holds either alone but not both side by side. What counts is the pieces that
+    run at once: three workers cut each arm in two, and three pieces of 5 seeds fit."""
     from acnoise_cli.experiments.panels import build_panel
     from acnoise_cli.experiments.schedule import check_workers_fit
 
@@ -186,6 +186,7 @@ def test_replay_memories_of_arms_run_at_once_must_fit_together(monkeypatch):
                                         r"--workers ≤ 1, or a smaller algo.memory$"):
         check_workers_fit(jobs, 2, replay)
     check_workers_fit(jobs, 1, replay)
+    check_workers_fit(jobs, 3, replay)  # 3 × 94 MB
     monkeypatch.setattr("acnoise_cli.experiments.schedule.device_memory_bytes",
                         lambda device: 400 * 10**6)
     check_workers_fit(jobs, 2, replay)
