@@ -18,6 +18,15 @@ from acnoise_cli.config.specs import resolve
 
 absl.logging.get_absl_handler().python_handler.stream = sys.__stderr__
 
+if os.environ.get("PYTEST_XDIST_WORKER"):
+    # One xdist worker per core, as `reproduce` runs one worker per core; torch's default
+    # of a thread per core in every worker oversubscribes the cores, and the slow tier's
+    # in-process `train` runs crawled (docs/results.md). Imported after acnoise_cli, which
+    # sets MKL's reproducible mode before torch loads MKL.
+    import torch
+
+    torch.set_num_threads(1)
+
 
 @pytest.fixture
 def cli(capsys):
