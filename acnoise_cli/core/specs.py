@@ -110,6 +110,11 @@ class RunSpec:
     def episodes(self) -> int:
         return self.budget.episodes
 
+    @property
+    def batch(self) -> int:
+        """Seeds trained together at most: batch_size, or all of them."""
+        return min(self.budget.batch_size or len(self.seeds), len(self.seeds))
+
     def with_seeds(self, seeds: list[int]) -> RunSpec:
         """The same run restricted to some of its seeds (they share its store path)."""
         return replace(self, budget=replace(self.budget, seeds=tuple(seeds)))

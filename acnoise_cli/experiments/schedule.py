@@ -144,8 +144,8 @@ def check_workers_fit(jobs: list[RunSpec], workers: int, replay_bytes: dict[Path
     """
     by_device: dict[str, list[int]] = {}
     for piece in schedule(jobs, workers):
-        batch = min(piece.budget.batch_size or len(piece.seeds), len(piece.seeds))
-        by_device.setdefault(piece.algo.device, []).append(batch * replay_bytes[piece.store.path])
+        by_device.setdefault(piece.algo.device, []).append(
+            piece.batch * replay_bytes[piece.store.path])
     for name, sizes in by_device.items():
         sizes.sort(reverse=True)
         device = resolve_device(name)

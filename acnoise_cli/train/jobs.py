@@ -208,11 +208,10 @@ def train(job: RunSpec, progress: ProgressFn | None = None) -> TrainOutcome:
     its store path, and other processes may train the other seeds meanwhile.
     """
     base = job.store.path
-    size = job.budget.batch_size or len(job.seeds)
     with seed_locks(base, job.seeds):
         try:
             outcomes = [_train_chunk(job, base, chunk, progress)
-                        for chunk in _chunks(job.seeds, size)]
+                        for chunk in _chunks(job.seeds, job.batch)]
         except OSError as err:  # e.g. the disk filled up mid-run
             raise UserError(f"writing to {base} failed: {err.strerror or err}; finished runs "
                             "are intact and the same command resumes the rest") from None

@@ -63,9 +63,8 @@ def check_buildable(spec: RunSpec) -> int:
     mem = getattr(agent, "mem", None)  # the replay learner's (ACER); none on-policy
     if mem is None:
         return 0
-    batch = min(spec.budget.batch_size or len(spec.seeds), len(spec.seeds))
     try:
-        check_fits(batch, mem.capacity, mem.step_bytes, mem.device)
+        check_fits(spec.batch, mem.capacity, mem.step_bytes, mem.device)
     except ValueError as err:
         raise UserError(f"algo={spec.algo.name}: {err}") from None
     return mem.capacity * mem.step_bytes
