@@ -69,6 +69,13 @@ def test_reproduce_until_flat_grows_the_run_in_the_store(cli, tmp_path):
     assert "going on to 6" in err and "12 would pass --max-episodes 6" in err
     runs = sorted(p.name for p in (tmp_path / "runs").iterdir())
     assert len(runs) == 4  # each arm at 3 and at 6 episodes: the shorter runs stay
+    figure = tmp_path / "fig3b"
+    assert (figure / "summary-6-episodes.md").read_text() == (figure / "summary.md").read_text()
+    assert (figure / "summary-3-episodes.md").read_text() != (figure / "summary.md").read_text()
+    rounds = (figure / "until-flat.md").read_text().splitlines()
+    assert len(rounds) == 2 and all(r.startswith("- 20") for r in rounds)  # dated
+    assert "not flat at 3 episodes per seed" in rounds[0] and "going on to 6" in rounds[0]
+    assert "not flat at 6 episodes per seed, and 12 would pass --max-episodes 6" in rounds[1]
 
 
 @pytest.mark.parametrize("args, says", [

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shutil
 from collections.abc import Callable
 from pathlib import Path
 
@@ -28,6 +29,7 @@ from acnoise_cli.experiments.schedule import (
     uses_hydra_launcher,
 )
 from acnoise_cli.store.files import check_writable
+from acnoise_cli.store.results import now
 
 
 def list_figures(overrides: list[str] | None = None) -> str:
@@ -126,11 +128,29 @@ def reproduce_until_flat(target: str, overrides: list[str], workers: int | None,
     def run_round(episodes: int) -> pd.DataFrame:
         paths[:] = reproduce(target, [*overrides, f"episodes={episodes}"], workers, arm_job,
                              name)
+        keep_round_summary(paths, episodes)
         return pd.read_csv(next(p for p in paths if p.name == "summary.csv"))
 
-    grow_until_flat(run_round, start, cap, judged, lambda line: console.print(
-        f"{target}: {line}", highlight=False, soft_wrap=True))
+    def say(line: str) -> None:
+        console.print(f"{target}: {line}", highlight=False, soft_wrap=True)
+        log_round(paths[0].parent, line)
+
+    grow_until_flat(run_round, start, cap, judged, say)
     return paths
+
+
+def keep_round_summary(paths: list[Path], episodes: int) -> None:
+    """A copy of the round's summary.md as summary-<episodes>-episodes.md beside it: the
+    next round overwrites summary.md, and each round's reading is part of the result."""
+    md = next(p for p in paths if p.name == "summary.md")
+    shutil.copyfile(md, md.with_name(f"summary-{episodes}-episodes.md"))
+
+
+def log_round(out_dir: Path, line: str) -> None:
+    """Appends the round's verdict, dated, to out_dir/until-flat.md (a resumed search adds
+    its rounds after the earlier ones)."""
+    with (out_dir / "until-flat.md").open("a", encoding="utf-8") as log:
+        log.write(f"- {now()}: {line}\n")
 
 
 def judged_arms(arms: str, valid: list[str]) -> list[str]:
