@@ -91,7 +91,9 @@ def reproduce_cmd(
     until_flat: Annotated[str | None, typer.Option(
         "--until-flat", help="One panel: run it again with twice the episodes, going on "
                              "from the last run's end, until these arms' curves have "
-                             "flattened by summary.md's rule: all, or arms joined by commas",
+                             "flattened by summary.md's rule: all, or arms joined by "
+                             "commas (each round's summary kept as summary-E-episodes.md, "
+                             "its verdict in until-flat.md)",
         show_default=False)] = None,
     max_episodes: Annotated[int | None, typer.Option(
         help="With --until-flat: the most episodes per seed a round may have (default: 8× "
