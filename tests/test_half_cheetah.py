@@ -28,6 +28,19 @@ def test_rewards_scale_with_the_factor_and_episodes_last_the_duration():
     assert np.abs(a.applied_force).max() > 0
 
 
+def test_distance_is_the_bodys_travel_since_the_reset():
+    env = GymBatch("HalfCheetah-v5", 0.02, [np.random.default_rng(0)], duration=1.0,
+                   reward_factor=1.0)
+    actions = np.random.default_rng(2).uniform(-1, 1, (2, 10, 1, 6))
+    for episode in actions:  # the second starts from 0 again
+        env.reset()
+        start = env.envs[0].data.qpos[0]  # the root's slide along x
+        for act in episode:
+            env.step(act)
+        travel = env.envs[0].data.qpos[0] - start
+        assert abs(travel) > 1e-3 and env.distance(0) == pytest.approx(travel, rel=1e-9)
+
+
 def test_train_half_cheetah_smoke_and_seed_independence():
     cfg = compose_config(["task=half_cheetah", "policy=white", "episodes=1"])
     eff = effective_setup(cfg)

@@ -28,11 +28,10 @@ def _record(actions, forces, ret, length, env_steps, action, force, reward) -> N
 
 
 def walked(env, k: int) -> tuple[float, float]:
-    """Env k's forward displacement [m] and spin cost since its reset, for envs that report
-    them (the walkers); else 0, 0."""
-    if not hasattr(env, "distance"):
-        return 0.0, 0.0
-    return env.distance(k), env.spin_cost(k)
+    """Env k's forward displacement [m] and spin cost since its reset, each 0 for an env
+    that does not report it (spin: all but the servo walkers)."""
+    distance = env.distance(k) if hasattr(env, "distance") else 0.0
+    return distance, env.spin_cost(k) if hasattr(env, "spin_cost") else 0.0
 
 
 @dataclass
@@ -68,8 +67,8 @@ class EpisodeStats:
         """Agent k's finished episode as a log row, and a clean slate for its next one.
 
         distance: how far the body moved forward in the episode [m], logged as its mean
-        forward speed; spin: what spinning cost its return (both 0 where a task has no
-        walking body)."""
+        forward speed; spin: what spinning cost its return (each 0 where the env does not
+        report it)."""
         self.finished[k] += 1
         length = min(int(self.length[k]), self.max_steps)
         row = {"episode": int(self.finished[k]), "env_steps": int(self.env_steps[k]),

@@ -119,7 +119,14 @@ class GymBatch(MujocoBatchEnv):
 
     The policy acts in [−1, 1] per action dimension, mapped affinely onto the env's action
     box (for a box of [−1, 1], as HalfCheetah's, the map is exactly the identity).
+    `distance(k)` is the travel since env k's reset by the env's own `x_velocity` (its
+    info, in the locomotion envs: HalfCheetah, Hopper, Walker2d, Ant, Humanoid, ...), logged
+    per episode as its forward speed; 0 for an env that reports none.
     """
+
+    # The per-episode travel; from an older checkpoint without it, only the episode in
+    # progress logs the travel since the resume.
+    _LATER_STATE = {"travel": "_travel"}
 
     def __init__(self, env_id: str, dt: float, rngs: list[np.random.Generator],
                  duration: float | None, reward_factor: float, **env_kwargs):
@@ -143,6 +150,7 @@ class GymBatch(MujocoBatchEnv):
         # Actuator maxima at the box's edge: gear × the largest |ctrl| (N·m).
         self.force_limit = model.actuator_gear[:, 0] * np.maximum(-space.low, space.high)
         self.reward_factor = float(reward_factor)
+        self._travel = np.zeros(self.n_envs)
 
     def _sims(self) -> tuple[list, list]:
         return [env.model for env in self.envs], [env.data for env in self.envs]
@@ -150,7 +158,12 @@ class GymBatch(MujocoBatchEnv):
     def _reset_one(self, k: int) -> np.ndarray:
         # gymnasium seeds the env's start; the seed comes from this env's generator only.
         obs, _ = self.envs[k].reset(seed=int(self.rngs[k].integers(2**31)))
+        self._travel[k] = 0.0
         return obs
+
+    def distance(self, k: int) -> float:
+        """How far env k has moved forward since its reset [m], as the env measures it."""
+        return float(self._travel[k])
 
     def _actions(self, actions: np.ndarray) -> np.ndarray:
         """Actions (n, action_dim) in [−1, 1] (clipped), mapped onto the env's box."""
@@ -158,5 +171,7 @@ class GymBatch(MujocoBatchEnv):
 
     def _step_one(self, k: int, command: np.ndarray) -> tuple:
         env = self.envs[k]
-        obs, reward, terminated, _, _ = env.step(command)
+        obs, reward, terminated, _, info = env.step(command)
+        # x_velocity is the env's (x after − x before) / its dt: the sum is the travel.
+        self._travel[k] += info.get("x_velocity", 0.0) * env.dt
         return obs, float(reward) * self.reward_factor, terminated, env.data.actuator_force
